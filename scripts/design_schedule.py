@@ -1,5 +1,5 @@
-"""Design the pitch-attitude PID at every envelope grid point (processes) and write the gain
-schedule to controllers/pitch_schedule.json with provenance.
+"""Design the pitch-attitude PID and the airspeed PI at every envelope grid point (in
+processes) and write the gain schedule to controllers/pitch_schedule.json with provenance.
 
 Usage: python scripts/design_schedule.py [--workers 2] [--out controllers/pitch_schedule.json]
 """
@@ -16,7 +16,12 @@ from concurrent.futures import ProcessPoolExecutor
 from jsbcub import __version__
 from jsbcub.envelope import DEFAULT_AIRSPEEDS, DEFAULT_ALTITUDES
 from jsbcub.io import write_json
-from jsbcub.schedule import GainTable, design_schedule_point, reference_step
+from jsbcub.schedule import (
+    GainTable,
+    design_schedule_point,
+    reference_airspeed_step,
+    reference_step,
+)
 
 
 def main() -> None:
@@ -26,12 +31,13 @@ def main() -> None:
     a = ap.parse_args()
     grid = [(v, h) for v in DEFAULT_AIRSPEEDS for h in DEFAULT_ALTITUDES]
     t0 = time.perf_counter()
-    ref = reference_step()
-    ref = (ref[0].tolist(), ref[1].tolist(), ref[2])
+    refs = {}
+    for key, (t, y, g) in (("pitch", reference_step()), ("airspeed", reference_airspeed_step())):
+        refs[key] = (t.tolist(), y.tolist(), g)
     with ProcessPoolExecutor(max_workers=a.workers) as ex:
         points = []
         vs, hs = zip(*grid, strict=True)
-        for i, p in enumerate(ex.map(design_schedule_point, vs, hs, [ref] * len(grid)), 1):
+        for i, p in enumerate(ex.map(design_schedule_point, vs, hs, [refs] * len(grid)), 1):
             points.append(p)
             sys.stderr.write(f"\rschedule {i}/{len(grid)} {time.perf_counter() - t0:6.1f} s")
     sys.stderr.write("\n")
@@ -41,11 +47,15 @@ def main() -> None:
     write_json(a.out, {"provenance": {"made_by": "scripts/design_schedule.py",
                                       "jsbcub": __version__, "git": rev,
                                       "date": dt.date.today().isoformat(),
-                                      "requirement": "the 0.087 rad pitch step response of "
-                                      "the linear model of each point follows the reference "
-                                      "model (classical pitch PID at 15 m/s, 150 m): minimum "
-                                      "RMS difference (2-DOF PID)",
-                                      "reference_gains": ref[2],
+                                      "requirement": "same handling everywhere: at each "
+                                      "point one loop-gain factor of the pitch PID makes the "
+                                      "linear 0.087 rad pitch step follow the classical pitch "
+                                      "PID's at 15 m/s, 150 m, and one factor of the throttle "
+                                      "PI makes the 1 m/s airspeed step (altitude hold on) "
+                                      "follow the classical airspeed PI's there: minimum RMS "
+                                      "difference",
+                                      "reference_gains": refs["pitch"][2],
+                                      "reference_airspeed_gains": refs["airspeed"][2],
                                       "wall_s": time.perf_counter() - t0},
                            "points": points})
     print(f"wrote {a.out} ({len(points)} points in {time.perf_counter() - t0:.0f} s)")

@@ -50,6 +50,7 @@ __all__ = ["Scenario", "ScenarioError", "load_scenario", "Command", "build_autop
            "load_gains", "CONTROLLERS_DIR", "SIGNALS", "run_scenario"]
 
 CONTROLLERS_DIR = Path(__file__).resolve().parents[2] / "controllers"
+AIRSPEED_STEP_WINDOW_S = 30.0
 MODERATE_W20_MPS = 30 * 0.514444    # MIL-F-8785C low-altitude "moderate": W20 = 30 kt
 SIGNALS = ("theta", "altitude", "airspeed", "heading", "phi", "beta", "gamma")
 # smallest change between the start and the final reference that counts as a step (SI)
@@ -407,14 +408,18 @@ def run_scenario(sc: Scenario, out_dir: Path | str | None = None,
 
 def _airspeed_step_costs(sc: Scenario, t: np.ndarray, v: np.ndarray, v_trim: float
                          ) -> dict[str, Any]:
-    """Score of each airspeed step command: the design requirement as one number
-    (jsbcub.schedule.airspeed_cost: ITAE x overshoot/settling penalty), and their sum."""
+    """Score of each airspeed step command over its response window (until the next step,
+    at most AIRSPEED_STEP_WINDOW_S): the design requirement as one number
+    (jsbcub.schedule.airspeed_cost: ITAE x overshoot/settling penalty), and their sum. The
+    window keeps other manoeuvres (a level-off after a climb) out of a step's score; the
+    whole flight is in the tracking metrics."""
     from .schedule import airspeed_cost
     steps = sorted((c.params["at_s"], c.params["value"]) for c in sc.commands
                    if c.signal == "airspeed" and c.type == "step")
     ref, per = v_trim, []
     for i, (at, dv) in enumerate(steps):
-        end = steps[i + 1][0] if i + 1 < len(steps) else t[-1]
+        end = min(steps[i + 1][0] if i + 1 < len(steps) else t[-1],
+                  at + AIRSPEED_STEP_WINDOW_S)
         sel = (t >= at) & (t <= end)
         cost, m = airspeed_cost(t[sel], v[sel], ref, ref + dv, t_step=at)
         per.append({"at_s": at, "from_mps": ref, "to_mps": ref + dv, "cost": cost,

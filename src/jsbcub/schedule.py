@@ -1,23 +1,31 @@
-"""Gain scheduling of the pitch-attitude PID over the envelope (thesis ch. 8 names it).
+"""Gain scheduling over the envelope (thesis ch. 8 names it): pitch PID and airspeed PI.
 
-Requirement: the same pitch handling everywhere. At each grid point (airspeed, altitude)
-the loop gain of the 2-DOF PID of the pitch loop (all three gains scaled by one factor) is
-designed on the linear model of that point so that its 0.087 rad step response follows the
-reference model, the response of the classical design
-at 15 m/s, 150 m (controllers/classical.json; settling 0.76 s, overshoot 5 %): minimum
-integral of the squared difference. The plant's pitch gain grows with dynamic pressure, so
-fixed gains make the loop faster and less damped at high speed and sluggish at low speed;
-the schedule keeps it on the model. At run time the gains are interpolated bilinearly from
-the measured airspeed and altitude (clamped to the grid). Metric of an envelope crossing:
-the RMS difference between the flown pitch response and the reference model driven by the
-same pitch commands (:func:`model_following_error`). The table is a JSON file in
-controllers/ with provenance.
+Requirement: the same handling everywhere. At each grid point (airspeed, altitude) one
+loop-gain factor per loop is designed on the linear model of that point so that its step
+response follows the reference, the classical design at 15 m/s, 150 m
+(controllers/classical.json): the 0.087 rad pitch step of the 2-DOF pitch PID, and the
+1 m/s airspeed step of the throttle PI with the altitude hold on (the loop structure of an
+envelope crossing); minimum RMS difference (:func:`fit_gain_factor`). Only the loop gain is
+scheduled; the controller zeros stay the reference's. At run time the gains are
+interpolated bilinearly from the measured airspeed and altitude (clamped to the grid).
+
+What the design found: the pitch loop is robust (factor 0.95-1.3 over 12-25 m/s, 0-1000 m;
+fixed gains settle in 0.64-0.94 s with 5-10 % overshoot everywhere), while the
+throttle-to-airspeed gain of the plant grows ~2.6x from 15 to 25 m/s: fixed airspeed gains
+overshoot 21-25 % at the fast end where the reference overshoots 10 %; the factor falls
+from 1.17 (12 m/s) to 0.38 (25 m/s).
+
+Metric of an envelope crossing (scripts/scenarios/schedule_envelope*.toml): the airspeed
+step requirement cost (:func:`airspeed_cost`, ITAE with overshoot/settling penalties, each
+step scored over 30 s) summed over its steps; also reported, the pitch model-following
+error (:func:`model_following_error`). The table is controllers/pitch_schedule.json
+(scripts/design_schedule.py) with provenance.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from scipy.optimize import minimize
@@ -25,10 +33,12 @@ from scipy.optimize import minimize
 from .autopilot import AirspeedHold, AltitudeHold, Autopilot, Measurement, PitchAttitude
 
 __all__ = ["tune_pitch_pid", "design_schedule_point", "GainTable", "ScheduledPitchAttitude",
-           "ScheduledAirspeedHold", "tune_airspeed_pi", "airspeed_cost",
+           "ScheduledAirspeedHold", "tune_airspeed_model_following", "airspeed_cost",
+           "airspeed_step_response", "fit_gain_factor", "reference_airspeed_step",
            "PITCH_STEP", "reference_pitch_model", "model_following_error"]
 
 PITCH_STEP = 0.087
+AIRSPEED_STEP_S = 20.0
 GAIN_NAMES = ("kp", "ki", "kd", "b")
 
 
@@ -97,6 +107,21 @@ def model_following_error(t: np.ndarray, theta_ref: np.ndarray, theta: np.ndarra
     return float(np.sqrt(np.mean(((np.asarray(theta) - theta[0]) - model_dev) ** 2)))
 
 
+def fit_gain_factor(respond: Callable[[float], tuple[np.ndarray, np.ndarray]],
+                    ref_t: np.ndarray, ref_y: np.ndarray, bounds: tuple[float, float] = (0.05, 5.0)
+                    ) -> tuple[float, float]:
+    """The loop-gain factor k in `bounds` whose normalised response ``respond(k) -> (t, y)``
+    best follows the reference response ref_y(ref_t): (k, RMS mismatch)."""
+    from scipy.optimize import minimize_scalar
+
+    def cost(k: float) -> float:
+        t, y = respond(k)
+        return float(np.sqrt(np.mean((np.interp(ref_t, t, y) - ref_y) ** 2)))
+
+    res = minimize_scalar(cost, bounds=bounds, method="bounded", options={"xatol": 1e-4})
+    return float(res.x), float(res.fun)
+
+
 def tune_pitch_model_following(lin, tr, ref_t: np.ndarray, ref_y: np.ndarray,
                                x0: Sequence[float]) -> tuple[dict[str, float], float]:
     """Scale the reference PID (x0 = kp, ki, kd, b) by one factor k so that the linear step
@@ -105,8 +130,6 @@ def tune_pitch_model_following(lin, tr, ref_t: np.ndarray, ref_y: np.ndarray,
     PID zeros and the setpoint weight stay the reference's, so the integral action keeps
     its share (a free three-gain fit to the step alone weakened the integrator at high
     speed and lost the slow trim changes of an envelope crossing)."""
-    from scipy.optimize import minimize_scalar
-
     from .linear_sim import LinearSimulation
     ls = LinearSimulation(lin, tr, dt=0.01, engine_tau_s=0.3)
     th0, v0 = tr.theta_rad, tr.airspeed_mps
@@ -115,16 +138,14 @@ def tune_pitch_model_following(lin, tr, ref_t: np.ndarray, ref_y: np.ndarray,
     def gains(k: float) -> dict[str, float]:
         return {"kp": k * kp, "ki": k * ki, "kd": k * kd, "b": b}
 
-    def cost(k: float) -> float:
+    def respond(k: float) -> tuple[np.ndarray, np.ndarray]:
         log = ls.fly(_pitch_autopilot(gains(k), v0), lambda t: {"theta": th0 + PITCH_STEP,
                                                                 "airspeed": v0},
                      float(ref_t[-1]))
-        y = (log.signal("theta") - th0) / PITCH_STEP
-        return float(np.sqrt(np.mean((np.interp(ref_t, log.time_s, y) - ref_y) ** 2)))
+        return log.time_s, (log.signal("theta") - th0) / PITCH_STEP
 
-    res = minimize_scalar(cost, bounds=(0.1, 5.0), method="bounded",
-                          options={"xatol": 1e-4})
-    return gains(float(res.x)), float(res.fun)
+    k, err = fit_gain_factor(respond, ref_t, ref_y, bounds=(0.1, 5.0))
+    return gains(k), err
 
 
 def reference_step(duration_s: float = 4.0) -> tuple[np.ndarray, np.ndarray, dict]:
@@ -136,33 +157,48 @@ def reference_step(duration_s: float = 4.0) -> tuple[np.ndarray, np.ndarray, dic
     return log.time_s, (log.signal("theta") - tr.theta_rad) / PITCH_STEP, g
 
 
-def tune_airspeed_pi(lin, tr, pitch: dict[str, float], altitude: dict[str, float],
-                     x0: Sequence[float] = (0.5, 0.12), max_overshoot_pct: float = 5.0
-                     ) -> tuple[dict[str, float], dict]:
-    """Throttle PI of the airspeed hold at this point, in the loop structure of an envelope
-    crossing (altitude hold over the pitch loop, airspeed by throttle): a 1 m/s airspeed
-    step at constant altitude on the linear model (engine lag 0.3 s); minimum of
-    airspeed_cost (ITAE with the overshoot penalty)."""
+def _crossing_autopilot(tr, pitch: dict[str, float], altitude: dict[str, float],
+                        airspeed: dict[str, float]) -> Autopilot:
+    """The loop structure of an envelope crossing: altitude hold over the pitch PID, airspeed
+    by throttle."""
+    lp = PitchAttitude(pitch["kp"], pitch["ki"], pitch["kd"])
+    lp.pid.b = pitch["b"]
+    return Autopilot([AltitudeHold(altitude["kp"], altitude["ki"], altitude["k_hdot"],
+                                   theta_trim=tr.theta_rad,
+                                   limit=altitude.get("theta_limit", 0.35)),
+                      lp, AirspeedHold(airspeed["kp"], airspeed["ki"],
+                                       trim_airspeed=tr.airspeed_mps)])
+
+
+def airspeed_step_response(lin, tr, pitch: dict[str, float], altitude: dict[str, float],
+                           airspeed: dict[str, float], duration_s: float = AIRSPEED_STEP_S
+                           ) -> tuple[np.ndarray, np.ndarray]:
+    """Normalised response to a 1 m/s airspeed step at constant altitude, on the linear
+    model (engine lag 0.3 s) in the crossing's loop structure: (t, (V - V0) / 1 m/s)."""
     from .linear_sim import LinearSimulation
     ls = LinearSimulation(lin, tr, dt=0.01, engine_tau_s=0.3)
-    th0, v0, h0 = tr.theta_rad, tr.airspeed_mps, tr.altitude_m
+    v0, h0 = tr.airspeed_mps, tr.altitude_m
+    log = ls.fly(_crossing_autopilot(tr, pitch, altitude, airspeed),
+                 lambda t: {"altitude": h0, "airspeed": v0 + 1.0}, duration_s)
+    return log.time_s, log.signal("airspeed_mps") - v0
 
-    def run(z):
-        lp = PitchAttitude(pitch["kp"], pitch["ki"], pitch["kd"])
-        lp.pid.b = pitch["b"]
-        ap = Autopilot([AltitudeHold(altitude["kp"], altitude["ki"], altitude["k_hdot"],
-                                     theta_trim=th0, limit=altitude.get("theta_limit", 0.35)),
-                        lp, AirspeedHold(z[0], z[1], trim_airspeed=v0)])
-        log = ls.fly(ap, lambda t: {"altitude": h0, "airspeed": v0 + 1.0}, 20.0)
-        return airspeed_cost(log.time_s, log.signal("airspeed_mps"), v0, v0 + 1.0,
-                             max_overshoot_pct)
 
-    scale = np.array([0.05, 0.02])
-    res = minimize(lambda z: run(z * scale)[0], np.asarray(x0, float) / scale,
-                   method="Nelder-Mead", options={"xatol": 1e-3, "fatol": 1e-6,
-                                                  "maxfev": 150})
-    z = res.x * scale
-    return {"kp": float(z[0]), "ki": float(z[1])}, run(z)[1]
+def tune_airspeed_model_following(lin, tr, pitch: dict[str, float],
+                                  altitude: dict[str, float], reference: dict[str, float],
+                                  ref_t: np.ndarray, ref_y: np.ndarray
+                                  ) -> tuple[dict[str, float], float]:
+    """Scale the reference throttle PI (the classical airspeed hold) by one factor k so
+    that this point's 1 m/s airspeed step follows the reference response ref_y(ref_t) (the
+    same PI at 15 m/s, 150 m). The throttle-to-airspeed gain of the plant grows ~2.6x from
+    15 to 25 m/s, so fixed gains overshoot 21-25 % at the fast end where the reference
+    overshoots 10 %: the factor keeps the loop gain, and with it the response, constant."""
+    def respond(k: float) -> tuple[np.ndarray, np.ndarray]:
+        return airspeed_step_response(lin, tr, pitch, altitude,
+                                      {"kp": k * reference["kp"], "ki": k * reference["ki"]},
+                                      float(ref_t[-1]))
+
+    k, err = fit_gain_factor(respond, ref_t, ref_y)
+    return {"kp": k * reference["kp"], "ki": k * reference["ki"]}, err
 
 
 def airspeed_cost(t: np.ndarray, v: np.ndarray, v0: float, v1: float,
@@ -175,12 +211,31 @@ def airspeed_cost(t: np.ndarray, v: np.ndarray, v0: float, v1: float,
     return requirement_cost(t, v, v1, v0, max_overshoot_pct, 8.0, 40.0, t_step=t_step)
 
 
-def design_schedule_point(airspeed: float, altitude: float,
-                          reference: tuple[np.ndarray, np.ndarray, dict] | None = None
-                          ) -> dict:
-    """Trim, linearize and tune the pitch PID at one grid point to follow the reference
-    model (for a worker process)."""
+def reference_airspeed_step(duration_s: float = AIRSPEED_STEP_S
+                            ) -> tuple[np.ndarray, np.ndarray, dict]:
+    """The normalised 1 m/s airspeed step of the reference: the classical throttle PI at
+    15 m/s, 150 m in the crossing's loop structure (classical pitch and altitude loops)."""
     from .linearize import linearize
+    from .scenario import load_gains
+    from .sim import Simulator
+    from .trim import trim
+    g = load_gains("classical")
+    sim = Simulator()
+    tr = trim(sim, 15.0, 150.0)
+    gv = {k: float(g["airspeed_hold"][k]) for k in ("kp", "ki")}
+    t, y = airspeed_step_response(linearize(sim, tr), tr, g["pitch_attitude_pid"],
+                                  g["altitude_hold"], gv, duration_s)
+    return t, y, gv
+
+
+def design_schedule_point(airspeed: float, altitude: float,
+                          references: dict[str, tuple] | None = None) -> dict:
+    """Trim and linearize one grid point, then fit the loop-gain factors of the pitch PID
+    and of the airspeed PI so that their responses follow the references (`references`:
+    {"pitch": reference_step(), "airspeed": reference_airspeed_step()}, computed here when
+    not given). For a worker process."""
+    from .linearize import linearize
+    from .scenario import load_gains
     from .sim import Simulator
     from .trim import TrimError, trim
     sim = Simulator()
@@ -189,14 +244,21 @@ def design_schedule_point(airspeed: float, altitude: float,
     except TrimError as e:
         return {"airspeed_mps": airspeed, "altitude_m": altitude, "ok": False,
                 "reason": str(e)}
-    ref_t, ref_y, g0 = reference or reference_step()
+    refs = references or {"pitch": reference_step(), "airspeed": reference_airspeed_step()}
+    ref_t, ref_y, g0 = refs["pitch"]
     lin = linearize(sim, tr)
     g, err = tune_pitch_model_following(lin, tr, np.asarray(ref_t), np.asarray(ref_y),
                                         [g0["kp"], g0["ki"], g0["kd"], g0["b"]])
-    from .scenario import load_gains
-    ga, ma = tune_airspeed_pi(lin, tr, g, load_gains("classical")["altitude_hold"])
+    alt = load_gains("classical")["altitude_hold"]
+    va_t, va_y, gv0 = refs["airspeed"]
+    gv, verr = tune_airspeed_model_following(lin, tr, g, alt, gv0, np.asarray(va_t),
+                                             np.asarray(va_y))
+    t, y = airspeed_step_response(lin, tr, g, alt, gv)
+    from .metrics import step_metrics
+    ma = step_metrics(t, y, 1.0, 0.0)
     return {"airspeed_mps": airspeed, "altitude_m": altitude, "ok": True, "gains": g,
-            "model_rms_error": err, "airspeed_gains": ga,
+            "model_rms_error": err, "airspeed_gains": gv,
+            "airspeed_model_rms_error": verr,
             "airspeed_achieved_linear": {k: (v if math.isfinite(v) else None)
                                          for k, v in ma.items()}}
 
