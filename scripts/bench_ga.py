@@ -9,9 +9,12 @@ pool1_s:       the same, process pool with 1 worker (warm)
 pool2_s:       the same, process pool with 2 workers (warm)
 efficiency_2:  serial_s / (2 pool2_s), parallel efficiency of 2 workers against in-process
 efficiency_2_vs_pool1: pool1_s / (2 pool2_s), the pool's own scaling
+dask1_s, dask2_s: the same, Dask local cluster of 1 and 2 single-threaded worker processes
+               (warm; one task per evaluation)
+dask_efficiency_2: serial_s / (2 dask2_s); dask_efficiency_2_vs_dask1: dask1_s / (2 dask2_s)
 evals_per_generation: mean evaluations per generation (only changed individuals are
                evaluated: at most 2 x 4 + 8 = 16)
-identical:     the three backends produced bit-identical runs
+identical:     all five backends produced bit-identical runs
 loadavg_1min:  the machine's 1-minute load average at the end (other processes compete for
                the cores: on 2 cores a load above ~1 makes efficiency_2 meaningless)
 
@@ -31,6 +34,7 @@ import time
 import numpy as np
 
 from jsbcub.ga import (
+    DaskEvaluator,
     GAConfig,
     GeneticAlgorithm,
     PaddedObjective,
@@ -58,11 +62,13 @@ def main() -> None:
     cfg0 = GAConfig(generations=0, seed=0, objective="itae")
     best: dict[str, float] = {}
     results = {}
-    with ProcessPoolEvaluator(fn, workers=1) as p1, ProcessPoolEvaluator(fn, workers=2) as p2:
-        backends = {"serial": SerialEvaluator(fn), "pool1": p1, "pool2": p2}
+    with (ProcessPoolEvaluator(fn, workers=1) as p1, ProcessPoolEvaluator(fn, workers=2) as p2,
+          DaskEvaluator(fn, workers=1) as d1, DaskEvaluator(fn, workers=2) as d2):
+        backends = {"serial": SerialEvaluator(fn), "pool1": p1, "pool2": p2, "dask1": d1,
+                    "dask2": d2}
         warm = np.zeros((4, 3))
-        p1(warm)
-        p2(warm)                                      # workers started before timing
+        for ev in (p1, p2, d1, d2):
+            ev(warm)                                  # workers started before timing
         for _ in range(args.repeat):
             for name, ev in backends.items():
                 t_g, res = timed_run(cfg, ev)
@@ -80,6 +86,10 @@ def main() -> None:
         "pool2_s": best["pool2"],
         "efficiency_2": best["serial"] / (2 * best["pool2"]),
         "efficiency_2_vs_pool1": best["pool1"] / (2 * best["pool2"]),
+        "dask1_s": best["dask1"],
+        "dask2_s": best["dask2"],
+        "dask_efficiency_2": best["serial"] / (2 * best["dask2"]),
+        "dask_efficiency_2_vs_dask1": best["dask1"] / (2 * best["dask2"]),
         "evals_per_generation": evals_per_gen,
         "cost_ms": args.cost_ms,
         "generations": args.generations,
@@ -94,9 +104,13 @@ def main() -> None:
         print(f"  in-process      {out['serial_s'] * 1e3:8.2f} ms")
         print(f"  pool, 1 worker  {out['pool1_s'] * 1e3:8.2f} ms")
         print(f"  pool, 2 workers {out['pool2_s'] * 1e3:8.2f} ms")
-        print(f"  parallel efficiency at 2 workers: {out['efficiency_2']:.2f} vs in-process, "
-              f"{out['efficiency_2_vs_pool1']:.2f} vs 1 worker; identical runs: {identical}; "
-              f"load average {out['loadavg_1min']:.2f}")
+        print(f"  dask, 1 worker  {out['dask1_s'] * 1e3:8.2f} ms")
+        print(f"  dask, 2 workers {out['dask2_s'] * 1e3:8.2f} ms")
+        print(f"  parallel efficiency at 2 workers: pool {out['efficiency_2']:.2f} vs "
+              f"in-process, {out['efficiency_2_vs_pool1']:.2f} vs 1 worker; dask "
+              f"{out['dask_efficiency_2']:.2f} vs in-process, "
+              f"{out['dask_efficiency_2_vs_dask1']:.2f} vs 1 worker")
+        print(f"  identical runs: {identical}; load average {out['loadavg_1min']:.2f}")
 
 
 if __name__ == "__main__":

@@ -451,8 +451,9 @@ def test_kill_and_resume_with_the_process_pool_is_bit_identical(pool, tmp_path):
 def test_pool_refuses_an_unpicklable_objective():
     with pytest.raises(ValueError, match="cannot be pickled"):
         ProcessPoolEvaluator(lambda x: 0.0, workers=1)
-    with pytest.raises(ValueError, match="unknown evaluation backend 'dask'; valid: process"):
-        make_evaluator(SPHERE, "dask")
+    with pytest.raises(ValueError,
+                       match="unknown evaluation backend 'mpi'; valid: dask, process, serial"):
+        make_evaluator(SPHERE, "mpi")
 
 
 # -- bad input --------------------------------------------------------------------------

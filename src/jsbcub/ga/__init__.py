@@ -9,7 +9,7 @@ Conventions, stated once for the package:
   transform of the cost (-cost by default, 1/(1+cost) as in the thesis): selection and
   elitism use ranks only (:mod:`.costs`);
 - costs come from a batch evaluator ``evaluate(pop (n, genes)) -> (n,) costs`` in row order
-  (in-process or process-pool backends in :mod:`.evaluators`, identical results);
+  (in-process, process-pool and Dask backends in :mod:`.evaluators`, identical results);
 - one seed -> one bit-identical run, also across a checkpoint/resume (:mod:`.engine`).
 
 Defaults are the thesis's settings: population 80 (250 for plain PID), normGeomSelect 0.08,
@@ -53,8 +53,11 @@ from .engine import (
 )
 from .evaluators import (
     EVALUATOR_BACKENDS,
+    DaskEvaluator,
     Evaluator,
     ProcessPoolEvaluator,
+    SchedulerAddressError,
+    SchedulerConnectionError,
     SerialEvaluator,
     make_evaluator,
 )
@@ -76,6 +79,7 @@ __all__ = [
     "CheckpointError",
     "CheckpointMismatchError",
     "Comparison",
+    "DaskEvaluator",
     "EVALUATOR_BACKENDS",
     "Evaluator",
     "GAConfig",
@@ -88,6 +92,8 @@ __all__ = [
     "PaddedObjective",
     "ProcessPoolEvaluator",
     "ResponseCost",
+    "SchedulerAddressError",
+    "SchedulerConnectionError",
     "SerialEvaluator",
     "ShiftedSphere",
     "THESIS_BOUNDS",

@@ -8,9 +8,12 @@ with the same results:
 
 - :class:`SerialEvaluator`: ``fn`` on each row, in order, in this process;
 - :class:`ProcessPoolEvaluator`: the rows spread over worker processes by
-  ``ProcessPoolExecutor.map`` (which returns results in submission order).
+  ``ProcessPoolExecutor.map`` (which returns results in submission order);
+- :class:`DaskEvaluator`: the rows in chunks, one Dask task per chunk, on a
+  ``distributed`` cluster -- an existing scheduler (``scheduler="tcp://HOST:PORT"``) or a
+  local cluster of one single-threaded process per worker -- gathered in submission order.
 
-Both call the same ``fn`` on rows with the same values, so the costs -- and therefore the
+All call the same ``fn`` on rows with the same values, so the costs -- and therefore the
 GA run -- are bit-identical whatever the backend, provided ``fn`` is deterministic: no
 global random state, no dependence on which worker runs it. Anything random inside an
 evaluation (turbulence, noise) must take its seed from the arguments, not from a stream.
@@ -21,16 +24,22 @@ one, or an instance of a top-level class with ``__call__``. Expensive per-proces
 ``initializer(*initargs)``, run once in every worker (and once here, for the serial
 backend, so both see the same world).
 
-Seam for more backends (e.g. Dask, to come): a class with ``__call__(pop) -> costs`` in row
-order (for Dask: ``client.gather(client.map(fn, list(pop), pure=False))``), ``close()`` and
-the context-manager methods, registered in :data:`EVALUATOR_BACKENDS` under its name.
+A backend is a class with ``__call__(pop) -> costs`` in row order, ``close()`` and the
+context-manager methods (:class:`_Backend`), registered in :data:`EVALUATOR_BACKENDS` under
+its name. A backend checks its options and reaches its workers in its constructor, so that
+a bad option or an unreachable scheduler fails before the GA has run (or touched a
+checkpoint).
 """
 
 from __future__ import annotations
 
+import functools
+import gc
+import logging
 import multiprocessing
 import os
 import pickle
+import threading
 from collections.abc import Callable, Mapping
 from concurrent.futures import ProcessPoolExecutor
 from types import MappingProxyType
@@ -40,9 +49,12 @@ import numpy as np
 
 __all__ = [
     "EVALUATOR_BACKENDS",
+    "DaskEvaluator",
     "Evaluator",
     "IndividualCost",
     "ProcessPoolEvaluator",
+    "SchedulerAddressError",
+    "SchedulerConnectionError",
     "SerialEvaluator",
     "make_evaluator",
 ]
@@ -136,9 +148,202 @@ class ProcessPoolEvaluator(_Backend):
             self._pool = None
 
 
+class SchedulerAddressError(ValueError):
+    """A Dask scheduler address that is not of the form ``tcp://HOST:PORT``."""
+
+
+class SchedulerConnectionError(ConnectionError, ValueError):
+    """A Dask scheduler that cannot be reached, or has no workers, within the time allowed.
+
+    Also a ValueError, like every other bad option of a run, so that one handler catches
+    them all."""
+
+
+def _scheduler_address(address: object) -> str:
+    """`address` as ``tcp://HOST:PORT`` (a bare ``HOST:PORT`` is taken as tcp)."""
+    valid = ("valid: tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786 as printed by "
+             "`dask scheduler`; omit the scheduler for a local cluster")
+    if not isinstance(address, str) or not address.strip():
+        raise SchedulerAddressError(f"Dask scheduler address {address!r} is empty or not a "
+                                    f"string; {valid}")
+    scheme, sep, rest = address.strip().partition("://")
+    if not sep:
+        scheme, rest = "tcp", address.strip()
+    if scheme != "tcp":
+        raise SchedulerAddressError(f"Dask scheduler address {address!r} has scheme "
+                                    f"{scheme!r}; {valid}")
+    host, colon, port = rest.rpartition(":")
+    if (not colon or not host or any(c in host for c in "/ ?#@")
+            or not port.isdecimal() or not 0 < int(port) < 65536):
+        raise SchedulerAddressError(f"Dask scheduler address {address!r} is not HOST:PORT "
+                                    f"with a port in 1..65535; {valid}")
+    return f"tcp://{host}:{int(port)}"
+
+
+# One evaluation at a time per process, whatever the number of threads of a Dask worker:
+# a JSBSim FGFDMExec and the initializer's globals are per process, not thread-safe.
+_PROCESS_LOCK = threading.Lock()
+
+
+def _eval_rows(fn: IndividualCost, rows: np.ndarray) -> list[float]:
+    with _PROCESS_LOCK:
+        return [float(fn(x)) for x in rows]
+
+
+def _run_initializer(initializer: Callable[..., Any], initargs: tuple) -> None:
+    with _PROCESS_LOCK:
+        initializer(*initargs)
+
+
+class DaskEvaluator(_Backend):
+    """Dask ``distributed`` backend: ``fn(row)`` for every row, in tasks of `chunksize` rows
+    (``client.map`` with ``pure=False``, then ``client.gather``), costs in row order.
+
+    scheduler: the address of a running scheduler, ``tcp://HOST:PORT`` (start one with
+    ``dask scheduler`` and workers with ``dask worker tcp://HOST:PORT --nthreads 1``; the
+    workers must be able to import ``jsbcub`` and whatever `fn` needs). None: a
+    ``LocalCluster`` on 127.0.0.1 of `workers` processes (default ``os.cpu_count()``) with
+    one thread each, started here and closed by :meth:`close` -- one process per worker
+    because a simulator library such as JSBSim holds global state.
+
+    With a scheduler, `workers` (default 1) is the number of workers to wait for. Reaching
+    the scheduler and its workers is bounded by `timeout_s`; a malformed address raises
+    :class:`SchedulerAddressError`, an unreachable scheduler (or too few workers)
+    :class:`SchedulerConnectionError` -- both ValueErrors, both raised here, before any
+    evaluation.
+
+    `chunksize` (rows per task) defaults, as for the process pool, to
+    ceil(n / (4 workers)) with the number of workers seen here: a Dask task costs a few
+    milliseconds of scheduling (about 3 ms on a loaded 2-core machine), too much for
+    millisecond evaluations one row at a time; 1 gives one task per row.
+
+    `initializer(*initargs)` runs once in every worker process, also in workers that join
+    (or are restarted) later: it is registered with ``Client.register_worker_callbacks``
+    (a worker plugin in the distributed 2026.11 this was written against), which runs it at
+    once on the current workers and on every worker that connects afterwards; an error in
+    it is raised here.
+    It runs in the worker's event-loop thread and `fn` in its task thread, so keep its
+    state in module globals, not thread-locals. Whatever a worker's thread count,
+    evaluations (and the initializer) run one at a time in each process.
+
+    `fn` and the rows travel by (cloud)pickle; the costs are the floats `fn` returns, so the
+    run is bit-identical to the in-process one for a deterministic `fn`. A worker lost in
+    the middle of a generation makes the call raise (after Dask's own retries); the
+    checkpoint then still holds the last complete generation.
+    """
+
+    def __init__(self, fn: IndividualCost, workers: int | None = None, *,
+                 scheduler: str | None = None, initializer: Callable[..., Any] | None = None,
+                 initargs: tuple = (), timeout_s: float = 10.0,
+                 chunksize: int | None = None) -> None:
+        if not callable(fn):
+            raise ValueError(f"fn must be callable, got {fn!r}")
+        if workers is not None and (not isinstance(workers, int) or workers < 1):
+            raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+        if chunksize is not None and (not isinstance(chunksize, int) or chunksize < 1):
+            raise ValueError(f"chunksize must be an integer >= 1, got {chunksize!r}")
+        if not (isinstance(timeout_s, int | float) and timeout_s > 0):
+            raise ValueError(f"timeout_s must be a number > 0, got {timeout_s!r}")
+        if initializer is not None and not callable(initializer):
+            raise ValueError(f"initializer must be callable, got {initializer!r}")
+        address = None if scheduler is None else _scheduler_address(scheduler)
+        # imported here, not at module level, so that importing jsbcub.ga stays fast
+        try:
+            import cloudpickle  # a dependency of distributed
+            import distributed
+        except ImportError as exc:
+            raise ImportError(f"the Dask backend needs the distributed package ({exc}); "
+                              f"pip install 'dask[distributed]'") from exc
+        try:
+            cloudpickle.dumps(fn)
+        except Exception as exc:
+            raise ValueError(f"fn {fn!r} cannot be pickled for the Dask workers ({exc})"
+                             ) from exc
+        self.fn = fn
+        self.scheduler = address
+        self.timeout_s = float(timeout_s)
+        self.chunksize = chunksize
+        self._task = functools.partial(_eval_rows, fn)
+        self._cluster: Any = None
+        self._client: Any = None
+        try:
+            if address is None:
+                n = workers if workers is not None else (os.cpu_count() or 1)
+                # dashboard_address None would still bind the scheduler's HTTP server to
+                # 8787, clashing with any other cluster: a free local port instead
+                self._cluster = distributed.LocalCluster(
+                    n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                    dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+                self._client = distributed.Client(self._cluster, set_as_default=False,
+                                                  timeout=self.timeout_s)
+            else:
+                self._client = self._connect(distributed, address)
+                self._wait_for_workers(address, workers or 1)
+            if initializer is not None:
+                self._client.register_worker_callbacks(
+                    functools.partial(_run_initializer, initializer, tuple(initargs)))
+        except BaseException:
+            self.close()
+            raise
+        self.workers = len(self._client.nthreads())
+
+    def _connect(self, distributed: Any, address: str) -> Any:
+        # The failed Client is dropped inside this frame and the error raised outside the
+        # except block (no __context__ keeping it alive), so that it is closed now rather
+        # than at interpreter exit, where its close() times out with a traceback.
+        try:
+            return distributed.Client(address, timeout=self.timeout_s, set_as_default=False)
+        except (OSError, TimeoutError) as exc:
+            reason = str(exc) or type(exc).__name__
+        gc.collect()
+        raise SchedulerConnectionError(
+            f"cannot reach Dask scheduler {address} within {self.timeout_s:g} s ({reason}); "
+            f"start one with `dask scheduler` (and workers with `dask worker {address} "
+            f"--nthreads 1`), or omit the scheduler for a local cluster")
+
+    def _wait_for_workers(self, address: str, n: int) -> None:
+        try:
+            self._client.wait_for_workers(n, timeout=self.timeout_s)
+        except (OSError, TimeoutError):
+            have = len(self._client.nthreads())
+        else:
+            return
+        raise SchedulerConnectionError(
+            f"Dask scheduler {address} has {have} worker(s) after {self.timeout_s:g} s, "
+            f"{n} needed; start workers with `dask worker {address} --nthreads 1`")
+
+    @property
+    def client(self) -> Any:
+        """The ``distributed.Client`` (for its dashboard link, ``run``, ...); None once
+        closed."""
+        return self._client
+
+    def __call__(self, pop: np.ndarray) -> np.ndarray:
+        if self._client is None:
+            raise RuntimeError("DaskEvaluator is closed")
+        pop = np.asarray(pop, dtype=float)
+        n = len(pop)
+        if n == 0:
+            return np.empty(0)
+        cs = self.chunksize or max(1, -(-n // (4 * self.workers)))
+        chunks = [pop[i:i + cs] for i in range(0, n, cs)]
+        futures = self._client.map(self._task, chunks, pure=False)
+        return np.array([c for chunk in self._client.gather(futures) for c in chunk],
+                        dtype=float)
+
+    def close(self) -> None:
+        client, cluster = self._client, self._cluster
+        self._client = self._cluster = None
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+
+
 EVALUATOR_BACKENDS: Mapping[str, type[_Backend]] = MappingProxyType({
     "serial": SerialEvaluator,
     "process": ProcessPoolEvaluator,
+    "dask": DaskEvaluator,
 })
 """Backends by name, for :func:`make_evaluator`."""
 
