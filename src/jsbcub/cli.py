@@ -1,4 +1,4 @@
-"""Command line: `jsbcub trim|linearize|modes|main|build-aircraft`.
+"""Command line: `jsbcub trim|linearize|modes|main|validate|fly|build-aircraft|tune|compare`.
 
 Every command takes --airspeed (m/s, default 15) and --altitude (m, default 150); values are
 SI and radians. Without --json a readable table prints our value beside the thesis's.
@@ -269,6 +269,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.set_defaults(func=cmd_fly)
     sp = sub.add_parser("build-aircraft", help="render j3cub.xml from coefficients.toml")
     sp.set_defaults(func=cmd_build_aircraft)
+    from .tuning_cli import add_tuning_parsers
+    add_tuning_parsers(sub)
     return p
 
 

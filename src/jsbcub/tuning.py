@@ -1,0 +1,604 @@
+"""Single-axis loops of the thesis's chapter-6 comparison, flown on JSBSim, and their tuning.
+
+The thesis compares four controllers on three loops (digest section 5): fuzzy PID tuned by
+GA, fuzzy PID, GA-tuned PID and classic PID, each closing one loop from an attitude error
+to one surface:
+
+============  ===========  =========  ===================================================
+axis          signal       surface    other loops flown alongside (classical.json)
+============  ===========  =========  ===================================================
+``pitch``     theta        elevator   roll attitude, yaw damper, airspeed by throttle
+``roll``      phi          aileron    pitch attitude PID, yaw damper, airspeed by throttle
+``yaw``       psi          rudder     pitch attitude PID, roll attitude (wings level),
+                                      airspeed by throttle
+============  ===========  =========  ===================================================
+
+Sign convention (stated once): the controller under test works in the thesis's sign, where
+positive gains are stabilising: its output u goes to the surface as ``-u`` (positive
+elevator pitches nose down, positive aileron rolls left, positive rudder yaws left). So the
+thesis's classic pitch PID Kp 2.28, Ki 7.6, Kd 0.171 is flown as printed, and our classical
+pitch PID (negative gains in controllers/classical.json, autopilot sign) appears here with
+its signs flipped. The output is limited to the surface's travel (elevator 25 deg, aileron
+20 deg, rudder 30 deg) with back-calculation anti-windup.
+
+Test signals, from the trim at 15 m/s, 150 m (the thesis's): a 0.087 rad step of the
+attitude reference held for :data:`STEP_S` seconds, and a +/-5 deg doublet (+5 deg for 2 s,
+-5 deg for 2 s, then 0 for 2 s). Step metrics (:func:`jsbcub.metrics.step_metrics`) on the
+step; tracking RMS and ITAE on the doublet (step metrics are meaningless on a doublet, as
+the thesis's 1e9 % overshoots show). Under turbulence the same signals are flown through a
+seeded MIL-F-8785C moderate Dryden field.
+
+:class:`AxisCost` is the GA's per-individual objective: genes (Kp, Ki, Kd) -> the cost of
+the step response (ITAE by default), one JSBSim instance per process, deterministic (the
+same genes give the same cost whatever ran before in that process), so every evaluation
+backend gives the same GA run.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .autopilot import Autopilot, Loop, Measurement
+from .controllers import PID
+from .controllers.fuzzy_pid import FuzzyPID
+from .metrics import step_metrics, tracking_metrics
+
+__all__ = ["AXES", "Axis", "AxisLoop", "ControllerSpec", "AxisCost", "AxisFlight",
+           "STEP_RAD", "STEP_S", "DOUBLET_RAD", "DOUBLET_S", "axis_autopilot",
+           "step_reference", "doublet_reference", "evaluate_controller", "TUNED_DIR",
+           "load_tuned", "classic_spec", "thesis_specs", "comparison_specs",
+           "CONTROLLER_KINDS", "default_fuzzy_scaling"]
+
+STEP_RAD = 0.087
+STEP_S = 4.0
+DOUBLET_RAD = math.radians(5.0)
+DOUBLET_S = 6.0
+CONTROLLER_KINDS = ("pid", "fuzzy-pid")
+TUNED_DIR = Path(__file__).resolve().parents[2] / "controllers" / "tuned"
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One loop of the comparison: `signal` (a Measurement attribute, rad) to `channel`."""
+
+    name: str
+    signal: str
+    channel: str
+    limit_rad: float
+    support: tuple[str, ...]
+    index: int                     # the signal's index in the 12-state vector
+    thesis: Mapping[str, Mapping[str, float | None]] = field(default_factory=dict)
+
+
+def _thesis(rows: dict[str, tuple]) -> dict[str, dict[str, float | None]]:
+    keys = ("kp", "ki", "kd", "rise_time_s", "settling_time_s", "overshoot_pct")
+    return {k: dict(zip(keys, v, strict=True)) for k, v in rows.items()}
+
+
+AXES: Mapping[str, Axis] = {
+    "pitch": Axis("pitch", "theta", "elevator", math.radians(25.0),
+                  ("roll_attitude", "yaw_damper", "airspeed_hold"), 7, _thesis({
+                      "fuzzy_pid_ga": (5.43403, 0.5189, 0.75810, 0.3041, 0.5992, 0.19),
+                      "fuzzy_pid": (None, None, None, 0.1947, 0.6770, 0.004),
+                      "ga_pid": (38.553050, 0.609689, -21.387, 0.0722, 0.8345, 13.70),
+                      "thesis_classic_pid": (2.28, 7.6, 0.171, 0.1384, 1.1843, 18.03)})),
+    "roll": Axis("roll", "phi", "aileron", math.radians(20.0),
+                 ("pitch_attitude_pid", "yaw_damper", "airspeed_hold"), 6, _thesis({
+                     "fuzzy_pid_ga": (44.795164, 99.69615, 0.696616, 0.0235, 0.0923, 2.55),
+                     "fuzzy_pid": (None, None, None, 0.1161, 0.2970, 3.53),
+                     "ga_pid": (73.78419, 99.7862, 1.700567, 0.0452, 0.4480, 2.86),
+                     "thesis_classic_pid": (3.24, 7.44, 0.35235, 0.0429, 0.9695, 5.21)})),
+    "yaw": Axis("yaw", "psi", "rudder", math.radians(30.0),
+                ("pitch_attitude_pid", "roll_attitude", "airspeed_hold"), 8, _thesis({
+                    "fuzzy_pid_ga": (-24.26654, -99.6419, -5.08964, 0.1555, 1.5021, 39.9),
+                    "ga_pid": (-18.50308, -98.6151, -5.43244, 0.1724, 2.0592, 36.8),
+                    "thesis_classic_pid": (0.506616, 1.5352, 1.5352, 0.2449, 2.1548,
+                                           37.2)})),
+}
+"""The three loops. `thesis`: the thesis's Table 6 rows (gains in its sign, Tr Ts Mp)."""
+
+
+def get_axis(name: str) -> Axis:
+    try:
+        return AXES[name]
+    except KeyError:
+        raise ValueError(f"unknown loop {name!r}; valid loops: {', '.join(AXES)}") from None
+
+
+def default_fuzzy_scaling(axis: Axis) -> tuple[float, float]:
+    """Hand-set K1, K2: the step error maps to the edge of the FIS universe (K1 = 1/0.087)
+    and an error rate of 1 rad/s (pitch, yaw) or 2 rad/s (roll, faster) to its edge."""
+    return 1.0 / STEP_RAD, (0.5 if axis.name == "roll" else 1.0)
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """A controller for one axis, in the thesis sign: `kind` "pid" or "fuzzy-pid", base
+    gains, setpoint weight b (2-DOF PID; 1 = classic), fuzzy scaling k1/k2."""
+
+    label: str
+    kind: str
+    kp: float
+    ki: float
+    kd: float
+    b: float = 1.0
+    k1: float | None = None
+    k2: float | None = None
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        if self.kind not in CONTROLLER_KINDS:
+            raise ValueError(f"unknown controller {self.kind!r}; valid: "
+                             f"{', '.join(CONTROLLER_KINDS)}")
+        for k in ("kp", "ki", "kd", "b"):
+            if not math.isfinite(getattr(self, k)):
+                raise ValueError(f"controller {self.label!r}: {k} must be finite")
+
+    def build(self, axis: Axis) -> PID | FuzzyPID:
+        lim = axis.limit_rad
+        if self.kind == "pid":
+            return PID(self.kp, self.ki, self.kd, lo=-lim, hi=lim,
+                       derivative_on="measurement", b=self.b)
+        k1, k2 = default_fuzzy_scaling(axis)
+        return FuzzyPID(self.kp, self.ki, self.kd, self.k1 or k1, self.k2 or k2,
+                        lo=-lim, hi=lim, b=self.b)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: getattr(self, k) for k in ("label", "kind", "kp", "ki", "kd", "b", "k1",
+                                             "k2", "source")}
+
+
+class AxisLoop(Loop):
+    """The controller under test on one axis: surface delta = -controller(ref, signal)."""
+
+    name = "axis"
+
+    def __init__(self, axis: Axis, controller: Any) -> None:
+        self.axis = axis
+        self.controller = controller
+        self._signal = axis.signal
+        self._channel = axis.channel
+
+    def reset(self) -> None:
+        self.controller.reset()
+
+    def step(self, m: Measurement, refs: dict[str, float], cmd: dict[str, float],
+             dt: float) -> None:
+        y = getattr(m, self._signal)
+        cmd[self._channel] -= self.controller.update(refs[self._signal], y, dt)
+
+
+def axis_autopilot(axis: Axis, loop: Loop, tr: Any, gains: str = "classical") -> Autopilot:
+    """The support loops of `axis` (from the `gains` set) around the loop under test."""
+    from .scenario import LOOP_BUILDERS, load_gains
+    g = load_gains(gains)
+    return Autopilot([LOOP_BUILDERS[n](g, tr) for n in axis.support] + [loop])
+
+
+def step_reference(t: float) -> float:
+    """Deviation of the step test: 0.087 rad from t = 0."""
+    return STEP_RAD
+
+
+def doublet_reference(t: float) -> float:
+    """Deviation of the doublet test: +5 deg for 2 s, -5 deg for 2 s, then 0."""
+    return DOUBLET_RAD if t < 2.0 else (-DOUBLET_RAD if t < 4.0 else 0.0)
+
+
+PROFILES: Mapping[str, tuple[Callable[[float], float], float]] = {
+    "step": (step_reference, STEP_S), "doublet": (doublet_reference, DOUBLET_S)}
+
+
+class AxisFlight:
+    """A trim point (straight and level, solved once) from which single-axis tests fly.
+
+    Every flight runs in a fresh JSBSim instance (6 ms) put at the trimmed state: a reused
+    instance would start the engine's RPM settling from the previous flight's RPM and differ
+    in the 11th digit, and bit-identical costs are what make every evaluation backend give
+    the same GA run. So a flight depends only on its arguments."""
+
+    def __init__(self, airspeed: float = 15.0, altitude: float = 150.0,
+                 gains: str = "classical") -> None:
+        from .sim import Simulator
+        from .trim import trim
+        self.sim = Simulator()
+        self.trim = trim(self.sim, airspeed=airspeed, altitude=altitude)
+        self.gains = gains
+
+    def fly(self, axis: Axis, spec: ControllerSpec | Loop, profile: str = "step",
+            turbulence_seed: int | None = None, duration_s: float | None = None
+            ) -> dict[str, Any]:
+        """Fly `profile` ("step" or "doublet") with the controller `spec` (or a ready
+        Loop) on `axis`. Returns t, reference and signal arrays (absolute, rad) and
+        `diverged` (the flight stops at the first non-finite state; arrays up to there)."""
+        from .sim import SimulationDiverged
+        if profile not in PROFILES:
+            raise ValueError(f"unknown test profile {profile!r}; valid: {', '.join(PROFILES)}")
+        ref_fn, dur = PROFILES[profile]
+        dur = duration_s or dur
+        from .sim import Simulator
+        sim, tr = Simulator(), self.trim
+        loop = AxisLoop(axis, spec.build(axis)) if isinstance(spec, ControllerSpec) else spec
+        ap = axis_autopilot(axis, loop, tr, self.gains)
+        sim.set_state(tr.state, tr.inputs)
+        sim.set_trims(tr.inputs)
+        sim.set_inputs((0.0, 0.0, 0.0, 0.0))
+        sim.start_flight()
+        env = None
+        if turbulence_seed is not None:
+            from .environment import Environment
+            from .scenario import MODERATE_W20_MPS
+            env = Environment.from_dict({"turbulence": {
+                "model": "dryden", "w20_mps": MODERATE_W20_MPS, "seed": int(turbulence_seed)}})
+            env.reset(sim)
+        ap.reset()
+        dt = sim.dt
+        n = int(round(dur / dt))
+        base = {"theta": tr.theta_rad, "phi": tr.phi_rad, "psi": float(tr.state[8]),
+                "airspeed": tr.airspeed_mps, "altitude": tr.altitude_m, "heading":
+                float(tr.state[8]), "beta": 0.0}
+        sig, idx = axis.signal, axis.index
+        t = np.empty(n + 1)
+        r = np.empty(n + 1)
+        y = np.empty(n + 1)
+        x = sim.state()
+        t[0], r[0], y[0] = 0.0, base[sig], x[idx]
+        diverged = False
+        k = n
+        try:
+            for i in range(1, n + 1):
+                tk = (i - 1) * dt
+                if env is not None:
+                    env.apply(sim, tk)
+                refs = dict(base)
+                refs[sig] = base[sig] + ref_fn(tk)
+                m = Measurement.from_sim(x, sim.air_data())
+                sim.set_inputs(ap.update(m, refs, dt))
+                x = sim.step()
+                t[i], r[i], y[i] = i * dt, refs[sig], x[idx]
+        except SimulationDiverged:
+            diverged = True
+            k = i - 1
+        finally:
+            if env is not None:
+                sim.set_wind_ned((0.0, 0.0, 0.0))
+                sim.set_gust_rates((0.0, 0.0, 0.0))
+        return {"t": t[:k + 1], "reference": r[:k + 1], "signal": y[:k + 1],
+                "diverged": diverged, "base": base[sig]}
+
+
+_FLIGHTS: dict[tuple, AxisFlight] = {}
+
+
+def _flight(airspeed: float, altitude: float, gains: str) -> AxisFlight:
+    """This process's AxisFlight for the trim point (built once per process)."""
+    key = (airspeed, altitude, gains)
+    if key not in _FLIGHTS:
+        _FLIGHTS[key] = AxisFlight(airspeed, altitude, gains)
+    return _FLIGHTS[key]
+
+
+def _metrics(axis: Axis, res: Mapping[str, Any], profile: str) -> dict[str, float | None]:
+    t, r, y = res["t"], res["reference"], res["signal"]
+    if res["diverged"] or len(t) < 3:
+        return {"diverged": True}
+    if axis.name == "yaw":
+        y = res["base"] + np.unwrap(y - res["base"])
+    tm = tracking_metrics(t, r, y)
+    out: dict[str, float | None] = {"diverged": False, "itae": tm["itae"],
+                                    "rms_error": tm["rms_error"]}
+    if profile == "step":
+        sm = step_metrics(t, y, res["base"] + STEP_RAD, res["base"])
+        out.update({k: (float(v) if math.isfinite(v) else None) for k, v in sm.items()
+                    if k in ("rise_time_s", "settling_time_s", "overshoot_pct",
+                             "peak_time_s", "settling_min", "settling_max")})
+    return out
+
+
+def evaluate_controller(axis: Axis | str, spec: ControllerSpec | Loop,
+                        turbulence_seed: int | None = None, airspeed: float = 15.0,
+                        altitude: float = 150.0, gains: str = "classical") -> dict[str, Any]:
+    """Step and doublet metrics of one controller on one axis (nonlinear JSBSim)."""
+    ax = get_axis(axis) if isinstance(axis, str) else axis
+    fl = _flight(airspeed, altitude, gains)
+    step = _metrics(ax, fl.fly(ax, spec, "step", turbulence_seed), "step")
+    doublet = _metrics(ax, fl.fly(ax, spec, "doublet", turbulence_seed), "doublet")
+    row: dict[str, Any] = {k: step.get(k) for k in ("rise_time_s", "settling_time_s",
+                                                    "overshoot_pct", "peak_time_s",
+                                                    "settling_min", "settling_max", "itae")}
+    row["doublet_rms"] = doublet.get("rms_error")
+    row["doublet_itae"] = doublet.get("itae")
+    row["diverged"] = bool(step.get("diverged") or doublet.get("diverged"))
+    return row
+
+
+@dataclass(frozen=True)
+class AxisCost:
+    """The GA objective: genes (Kp, Ki, Kd) of a `kind` controller on `axis` -> cost of the
+    0.087 rad step on JSBSim (`objective`: a name in jsbcub.ga.cost_functions). Diverged
+    flights cost +inf. Picklable (a plain frozen dataclass): every backend can run it."""
+
+    axis: str
+    kind: str = "pid"
+    objective: str = "itae"
+    airspeed: float = 15.0
+    altitude: float = 150.0
+    b: float = 1.0
+    k1: float | None = None
+    k2: float | None = None
+    duration_s: float = STEP_S
+    gains: str = "classical"
+
+    def __post_init__(self) -> None:
+        from .ga import get_cost_function
+        get_axis(self.axis)
+        get_cost_function(self.objective)
+        ControllerSpec("check", self.kind, 0.0, 0.0, 0.0)
+
+    def spec(self, x: Sequence[float]) -> ControllerSpec:
+        return ControllerSpec("candidate", self.kind, float(x[0]), float(x[1]), float(x[2]),
+                              b=self.b, k1=self.k1, k2=self.k2)
+
+    def __call__(self, x: np.ndarray) -> float:
+        from .ga import get_cost_function
+        ax = AXES[self.axis]
+        res = _flight(self.airspeed, self.altitude, self.gains).fly(
+            ax, self.spec(x), "step", duration_s=self.duration_s)
+        if res["diverged"]:
+            return math.inf
+        y = res["signal"]
+        if ax.name == "yaw":
+            y = res["base"] + np.unwrap(y - res["base"])
+        e = res["reference"] - y
+        c = float(get_cost_function(self.objective)(res["t"], e, y - res["base"]))
+        return c if math.isfinite(c) else math.inf
+
+
+def load_tuned(axis: str, kind: str, directory: Path | str = TUNED_DIR
+               ) -> tuple[ControllerSpec, dict[str, Any]] | None:
+    """The GA-tuned controller controllers/tuned/<axis>_<kind>.json, or None if not tuned."""
+    path = Path(directory) / f"{axis}_{kind.replace('-', '_')}.json"
+    if not path.is_file():
+        return None
+    d = json.loads(path.read_text())
+    c = d["controller"]
+    spec = ControllerSpec(c["label"], c["kind"], c["kp"], c["ki"], c["kd"], c.get("b", 1.0),
+                          c.get("k1"), c.get("k2"), c.get("source", str(path)))
+    return spec, d
+
+
+def classic_spec(axis: Axis) -> ControllerSpec:
+    """Our classic PID for the axis (thesis sign): pitch from controllers/classical.json
+    (scripts/design_classical.py), roll and yaw from controllers/axis_classic.json
+    (scripts/design_axis_pid.py)."""
+    from .scenario import CONTROLLERS_DIR, load_gains
+    if axis.name == "pitch":
+        g = load_gains("classical")["pitch_attitude_pid"]
+        src = "controllers/classical.json pitch_attitude_pid (signs flipped to thesis sign)"
+        return ControllerSpec("classic_pid", "pid", -g["kp"], -g["ki"], -g["kd"],
+                              g.get("b", 1.0), source=src)
+    path = CONTROLLERS_DIR / "axis_classic.json"
+    if not path.is_file():
+        raise FileNotFoundError(f"{path} not found: run scripts/design_axis_pid.py")
+    g = json.loads(path.read_text())["loops"][axis.name]["gains"]
+    return ControllerSpec("classic_pid", "pid", g["kp"], g["ki"], g["kd"], g.get("b", 1.0),
+                          source=f"controllers/axis_classic.json {axis.name}")
+
+
+def thesis_specs(axis: Axis) -> list[ControllerSpec]:
+    """The thesis's classic PID of this loop (Table 6), flown as printed."""
+    th = axis.thesis["thesis_classic_pid"]
+    return [ControllerSpec("thesis_classic_pid", "pid", th["kp"], th["ki"], th["kd"],
+                           source="thesis Table 6 classic PID")]
+
+
+def comparison_specs(axis: Axis, tuned_dir: Path | str = TUNED_DIR
+                     ) -> list[tuple[ControllerSpec, str]]:
+    """The controllers compared on one axis, in the thesis's order, with a note for those
+    not available (not tuned yet)."""
+    classic = classic_spec(axis)
+    rows: list[tuple[ControllerSpec, str]] = []
+    t = load_tuned(axis.name, "fuzzy-pid", tuned_dir)
+    if t:
+        rows.append((t[0], ""))
+    rows.append((ControllerSpec("fuzzy_pid", "fuzzy-pid", classic.kp, classic.ki, classic.kd,
+                                classic.b, source="classic PID base gains, hand-set K1 K2"),
+                 ""))
+    t = load_tuned(axis.name, "pid", tuned_dir)
+    if t:
+        rows.append((t[0], ""))
+    rows.append((classic, ""))
+    rows.extend((s, "") for s in thesis_specs(axis))
+    return rows
+
+
+AXIS_REQUIREMENTS: Mapping[str, tuple[float, float]] = {
+    "roll": (5.0, 1.0), "yaw": (10.0, 3.0)}
+"""Our classic single-loop PID requirements for the 0.087 rad step on the linear model:
+(overshoot %, 2 % settling s). Roll as fast as the bank loop of classical.json; yaw by
+rudder alone is slow (the sideslip it makes is what turns the flight path)."""
+
+
+def design_axis_pid(axis: Axis | str, x0: Sequence[float] = (1.0, 1.0, 0.1),
+                    maxfev: int = 400) -> tuple[ControllerSpec, dict[str, Any]]:
+    """Our classic PID of a single-axis loop: minimum ITAE with penalties where the
+    overshoot or settling requirement (:data:`AXIS_REQUIREMENTS`) is violated, on the linear
+    model at 15 m/s, 150 m with the same support loops and surface limit as the nonlinear
+    flight (jsbcub.linear_sim runs the same autopilot code)."""
+    from scipy.optimize import minimize
+
+    from .linear_sim import LinearSimulation
+    from .linearize import linearize
+    from .metrics import requirement_cost
+    ax = get_axis(axis) if isinstance(axis, str) else axis
+    max_os, max_ts = AXIS_REQUIREMENTS[ax.name]
+    fl = _flight(15.0, 150.0, "classical")
+    ls = LinearSimulation(linearize(fl.sim, fl.trim), fl.trim, dt=0.01, engine_tau_s=0.3)
+    tr = fl.trim
+    base = {"theta": tr.theta_rad, "phi": tr.phi_rad, "psi": float(tr.state[8]),
+            "airspeed": tr.airspeed_mps, "altitude": tr.altitude_m}
+
+    def run(z: np.ndarray) -> tuple[float, dict]:
+        spec = ControllerSpec("design", "pid", *(float(v) for v in z))
+        ap = axis_autopilot(ax, AxisLoop(ax, spec.build(ax)), tr)
+        refs = dict(base)
+        refs[ax.signal] = base[ax.signal] + STEP_RAD
+        log = ls.fly(ap, lambda t: refs, STEP_S)
+        y = log.signal(ax.signal)
+        return requirement_cost(log.time_s, y, base[ax.signal] + STEP_RAD, base[ax.signal],
+                                max_os, max_ts, 2 * STEP_S)
+
+    scale = np.array([1.0, 1.0, 0.1])
+    res = minimize(lambda z: run(np.abs(z) * scale)[0], np.asarray(x0, float) / scale,
+                   method="Nelder-Mead", options={"xatol": 1e-4, "fatol": 1e-8,
+                                                  "maxfev": maxfev})
+    z = np.abs(res.x) * scale
+    cost, m = run(z)
+    spec = ControllerSpec("classic_pid", "pid", float(z[0]), float(z[1]), float(z[2]),
+                          source=f"scripts/design_axis_pid.py ({ax.name})")
+    return spec, {"requirement": f"0.087 rad step on the linear model: overshoot <= "
+                                 f"{max_os} %, settling <= {max_ts} s",
+                  "method": "PID (thesis sign), minimum ITAE with requirement penalties, "
+                            "Nelder-Mead", "cost": cost,
+                  "achieved_linear": {k: (float(v) if math.isfinite(v) else None)
+                                      for k, v in m.items()}}
+
+
+def _operator_sets() -> Mapping[str, tuple]:
+    """Mutation sets by name: "thesis" (unifMutation 8, the thesis's setting) and "gaot"
+    (GAOT's default multiNonUnif 6, nonUnif 4, unif 4)."""
+    from .ga import GAOT_DEFAULT_MUTATIONS, OperatorSpec
+    return {"thesis": (OperatorSpec("unifMutation", 8),), "gaot": GAOT_DEFAULT_MUTATIONS}
+
+
+def _git_rev() -> str:
+    import subprocess
+    try:
+        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                             text=True, check=False, cwd=Path(__file__).resolve().parent)
+        return out.stdout.strip() or "unknown"
+    except OSError:
+        return "unknown"
+
+
+def tuning_config(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: int = 0,
+                  objective: str = "itae", bounds: Sequence[float] | None = None,
+                  init_bounds: Sequence[float] | None = None, operators: str = "thesis"):
+    """The GAConfig of a tuning run (3 genes Kp, Ki, Kd; thesis defaults), validated."""
+    from .ga import GAConfig, OperatorSpec
+    get_axis(axis)
+    ControllerSpec("check", kind, 0.0, 0.0, 0.0)
+    sets = _operator_sets()
+    if operators not in sets:
+        raise ValueError(f"unknown operator set {operators!r}; valid: {', '.join(sets)}")
+    kw: dict[str, Any] = {"pop_size": pop, "generations": gens, "seed": seed,
+                          "objective": objective, "mutations": sets[operators],
+                          "crossovers": (OperatorSpec("arithXover", 4),)}
+    if bounds is not None:
+        kw["bounds"] = (tuple(bounds),) * 3
+    if init_bounds is not None:
+        kw["init_bounds"] = (tuple(init_bounds),) * 3
+    elif bounds is not None:
+        lo, hi = bounds
+        kw["init_bounds"] = ((max(lo, 0.0), min(hi, 40.0)),) * 3 if lo <= 40 and hi >= 0 \
+            else (tuple(bounds),) * 3
+    return GAConfig(**kw)
+
+
+def make_axis_evaluator(cost: AxisCost, workers: int = 2, scheduler: str | None = None,
+                        backend: str | None = None):
+    """The evaluation backend: "dask" when a scheduler address is given (or backend
+    "dask": a local cluster), else "process" (default) or "serial"."""
+    from .ga import make_evaluator
+    if scheduler is not None:
+        backend = "dask"
+    backend = backend or ("serial" if workers == 1 else "process")
+    opts: dict[str, Any] = {}
+    if backend in ("process", "dask"):
+        opts["workers"] = workers
+    if backend == "dask" and scheduler is not None:
+        opts["scheduler"] = scheduler
+    return make_evaluator(cost, backend, **opts), backend
+
+
+def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: int = 0,
+               objective: str = "itae", bounds: Sequence[float] | None = None,
+               operators: str = "thesis", workers: int = 2, scheduler: str | None = None,
+               backend: str | None = None, run_dir: Path | str | None = None,
+               resume: bool = False, out_dir: Path | str = TUNED_DIR,
+               progress: bool = True, stop_after: int | None = None) -> dict[str, Any]:
+    """GA-tune the (Kp, Ki, Kd) of a `kind` controller on `axis` on JSBSim, checkpointing
+    every generation in `run_dir`; with `resume` continue the run checkpointed there.
+
+    Every input is checked (config, loop, controller, backend and its scheduler) before a
+    checkpoint is touched. A completed run is verified on the step and doublet and written
+    to ``out_dir/<axis>_<kind>.json`` with provenance; returns that record."""
+    import datetime as _dt
+    import time
+
+    from . import __version__
+    from .ga import GeneticAlgorithm
+    from .ga import resume as ga_resume
+    from .io import write_json, write_text
+    cfg = tuning_config(axis, kind, pop=pop, gens=gens, seed=seed, objective=objective,
+                        bounds=bounds, operators=operators)
+    ax = AXES[axis]
+    k1, k2 = default_fuzzy_scaling(ax) if kind == "fuzzy-pid" else (None, None)
+    cost = AxisCost(axis, kind, objective, k1=k1, k2=k2)
+    run_dir = Path(run_dir) if run_dir is not None else \
+        Path("runs") / "tune" / f"{axis}_{kind}_seed{seed}"
+    if resume and not (run_dir / "ga_checkpoint.json").is_file():
+        raise FileNotFoundError(f"nothing to resume: {run_dir / 'ga_checkpoint.json'} "
+                                f"does not exist")
+    if not resume and (run_dir / "ga_checkpoint.json").is_file():
+        from .ga import CheckpointError
+        raise CheckpointError(f"{run_dir / 'ga_checkpoint.json'} exists: pass --resume "
+                              f"{run_dir} to continue it, or choose another --run-dir")
+    t0 = time.perf_counter()
+    ev, backend_used = make_axis_evaluator(cost, workers, scheduler, backend)
+    with ev:
+        if resume:
+            res = ga_resume(run_dir, ev, cfg, stop_after=stop_after, progress=progress)
+        else:
+            res = GeneticAlgorithm(cfg, ev, checkpoint_dir=run_dir,
+                                   progress=progress).run(stop_after=stop_after)
+    wall = time.perf_counter() - t0
+    h = res.history
+    lines = ["generation,evaluations,best_cost,mean_cost"]
+    lines += [f"{int(g)},{int(e)},{b!r},{m!r}" for g, e, b, m in
+              zip(h.generation, h.evaluations, h.best_cost, h.mean_cost, strict=True)]
+    write_text(run_dir / "history.csv", "\n".join(lines) + "\n")
+    res.plot(run_dir / "history.png", f"GA {kind} on the {axis} loop (seed {seed})")
+    spec = ControllerSpec(f"{kind.replace('-', '_')}_ga" if kind == "fuzzy-pid" else "ga_pid",
+                          kind, *(float(v) for v in res.x), k1=k1, k2=k2,
+                          source=f"controllers/tuned/{axis}_{kind.replace('-', '_')}.json")
+    record: dict[str, Any] = {
+        "controller": spec.to_dict(),
+        "loop": axis,
+        "best_cost": res.cost,
+        "completed": res.completed,
+        "generation": res.generation,
+        "evaluations": res.n_evaluations,
+        "provenance": {
+            "made_by": f"jsbcub tune {axis} --controller {kind}",
+            "seed": seed, "objective": objective, "operators": operators,
+            "ga_config": cfg.to_dict(),
+            "budget": {"pop": pop, "generations": gens, "evaluations": res.n_evaluations},
+            "test": f"{STEP_RAD} rad step of the {ax.signal} reference, {STEP_S} s, "
+                    f"JSBSim at 15 m/s, 150 m (jsbcub.tuning.AxisCost)",
+            "backend": backend_used, "workers": workers, "wall_s_this_session": wall,
+            "date": _dt.date.today().isoformat(), "jsbcub": __version__, "git": _git_rev(),
+            "run_dir": str(run_dir),
+        },
+    }
+    if res.completed:
+        record["verified_nonlinear"] = evaluate_controller(ax, spec)
+        write_json(Path(out_dir) / f"{axis}_{kind.replace('-', '_')}.json", record)
+    return record

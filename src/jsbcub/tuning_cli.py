@@ -1,0 +1,102 @@
+"""`jsbcub tune LOOP ...` and `jsbcub compare LOOP ...` (thesis chapter 6)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .tuning import AXES, CONTROLLER_KINDS, TUNED_DIR
+
+__all__ = ["add_tuning_parsers", "cmd_tune", "cmd_compare"]
+
+
+def cmd_tune(args: argparse.Namespace) -> int:
+    """GA tuning of one loop on JSBSim; prints the tuned gains and their verification."""
+    from .tuning import run_tuning
+    run_dir = args.resume or args.run_dir
+    try:
+        rec = run_tuning(args.loop, args.controller, pop=args.pop, gens=args.gens,
+                         seed=args.seed, objective=args.objective,
+                         bounds=tuple(args.bounds) if args.bounds else None,
+                         operators=args.operators, workers=args.workers,
+                         scheduler=args.scheduler, backend="dask" if args.dask else None,
+                         run_dir=run_dir, resume=args.resume is not None,
+                         out_dir=args.out_dir, progress=not args.quiet,
+                         stop_after=args.stop_after)
+    except (ConnectionError, TimeoutError) as e:
+        print(f"jsbcub: {e}", file=sys.stderr)
+        return 2
+    if args.json:
+        print(json.dumps(rec, indent=2))
+        return 0
+    c = rec["controller"]
+    print(f"{args.loop} {args.controller}: Kp {c['kp']:.6g}  Ki {c['ki']:.6g}  Kd {c['kd']:.6g}"
+          f"  best {rec['provenance']['objective']} {rec['best_cost']:.6g} after "
+          f"{rec['evaluations']} evaluations (generation {rec['generation']})")
+    v = rec.get("verified_nonlinear")
+    if v:
+        print("  verified on JSBSim: " + "  ".join(
+            f"{k} {val:.4g}" for k, val in v.items() if isinstance(val, float)))
+        name = f"{args.loop}_{args.controller.replace('-', '_')}.json"
+        print(f"  wrote {Path(args.out_dir) / name}")
+    else:
+        print(f"  stopped early; continue with --resume {rec['provenance']['run_dir']}")
+    return 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    """All controllers of one loop on JSBSim, beside the thesis's Table 6."""
+    from .compare import compare_loop, comparison_table
+    from .io import write_json
+    extra = []
+    for name in args.anfis or ():
+        from .anfis.control import build_anfis_loop
+        from .tuning import _flight
+        extra.append((f"anfis_{name}", build_anfis_loop(name, _flight(15.0, 150.0,
+                                                                      "classical").trim)))
+    res = compare_loop(args.loop, args.turbulence, extra, tuned_dir=args.tuned_dir)
+    if args.out:
+        write_json(args.out, res)
+    if args.json:
+        print(json.dumps(res, indent=2))
+    else:
+        print(comparison_table(res))
+    return 0
+
+
+def add_tuning_parsers(sub: argparse._SubParsersAction) -> None:
+    """Register `tune` and `compare` on the jsbcub subcommand parser."""
+    sp = sub.add_parser("tune", help="GA-tune a loop's PID or fuzzy PID on JSBSim")
+    sp.add_argument("loop", choices=tuple(AXES))
+    sp.add_argument("--controller", choices=CONTROLLER_KINDS, default="pid")
+    sp.add_argument("--pop", type=int, default=80, help="population (thesis 80)")
+    sp.add_argument("--gens", type=int, default=220, help="generations (thesis 220)")
+    sp.add_argument("--seed", type=int, default=0)
+    sp.add_argument("--objective", default="itae",
+                    help="itae (default), iae, ise, mse_overshoot")
+    sp.add_argument("--bounds", type=float, nargs=2, metavar=("LOW", "HIGH"),
+                    help="search bounds of every gain (thesis -100 100)")
+    sp.add_argument("--operators", default="thesis",
+                    help="mutations: thesis (unifMutation 8) or gaot (GAOT's defaults)")
+    sp.add_argument("--workers", type=int, default=2, help="worker processes")
+    sp.add_argument("--scheduler", help="Dask scheduler address tcp://HOST:PORT")
+    sp.add_argument("--dask", action="store_true", help="a local Dask cluster of --workers")
+    sp.add_argument("--run-dir", help="checkpoint folder (default runs/tune/LOOP_KIND_seedS)")
+    sp.add_argument("--resume", metavar="DIR", help="continue the run checkpointed in DIR")
+    sp.add_argument("--stop-after", type=int, help="stop after this generation (resumable)")
+    sp.add_argument("--out-dir", default=str(TUNED_DIR), help="where the tuned JSON goes")
+    sp.add_argument("--json", action="store_true")
+    sp.add_argument("--quiet", action="store_true", help="no progress bar")
+    sp.set_defaults(func=cmd_tune)
+    sp = sub.add_parser("compare", help="fuzzy PID + GA, fuzzy PID, GA PID and classic PID "
+                        "on one loop, beside the thesis")
+    sp.add_argument("loop", choices=tuple(AXES))
+    sp.add_argument("--json", action="store_true")
+    sp.add_argument("--turbulence", type=int, metavar="SEED",
+                    help="fly through seeded moderate Dryden turbulence")
+    sp.add_argument("--anfis", nargs="*", metavar="NAME", help="add trained ANFIS models")
+    sp.add_argument("--tuned-dir", default=str(TUNED_DIR))
+    sp.add_argument("--out", help="also write the comparison JSON here")
+    sp.set_defaults(func=cmd_compare)
