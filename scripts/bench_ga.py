@@ -21,7 +21,11 @@ loadavg_1min:  the machine's 1-minute load average at the end (other processes c
 Time per generation = (run of G generations - run of generation 0 alone) / G, each the best
 of --repeat repeats, backends interleaved so that they share the machine's load.
 
+With --jsbsim the objective is the real one of `jsbcub tune pitch` (a JSBSim flight per
+evaluation, ~70 ms); use e.g. --generations 5 --repeat 1 there.
+
 Usage: python scripts/bench_ga.py [--json] [--generations G] [--cost-ms MS] [--repeat R]
+       [--jsbsim]
 """
 
 from __future__ import annotations

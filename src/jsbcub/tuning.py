@@ -513,7 +513,7 @@ def tuning_config(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed:
 
 
 def make_axis_evaluator(cost: AxisCost, workers: int = 2, scheduler: str | None = None,
-                        backend: str | None = None):
+                        backend: str | None = None, scheduler_timeout_s: float = 10.0):
     """The evaluation backend: "dask" when a scheduler address is given (or backend
     "dask": a local cluster), else "process" (default) or "serial"."""
     from .ga import make_evaluator
@@ -525,6 +525,7 @@ def make_axis_evaluator(cost: AxisCost, workers: int = 2, scheduler: str | None 
         opts["workers"] = workers
     if backend == "dask" and scheduler is not None:
         opts["scheduler"] = scheduler
+        opts["timeout_s"] = scheduler_timeout_s
     return make_evaluator(cost, backend, **opts), backend
 
 
@@ -533,7 +534,8 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
                operators: str = "thesis", workers: int = 2, scheduler: str | None = None,
                backend: str | None = None, run_dir: Path | str | None = None,
                resume: bool = False, out_dir: Path | str = TUNED_DIR,
-               progress: bool = True, stop_after: int | None = None) -> dict[str, Any]:
+               progress: bool = True, stop_after: int | None = None,
+               scheduler_timeout_s: float = 10.0) -> dict[str, Any]:
     """GA-tune the (Kp, Ki, Kd) of a `kind` controller on `axis` on JSBSim, checkpointing
     every generation in `run_dir`; with `resume` continue the run checkpointed there.
 
@@ -562,7 +564,10 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
         raise CheckpointError(f"{run_dir / 'ga_checkpoint.json'} exists: pass --resume "
                               f"{run_dir} to continue it, or choose another --run-dir")
     t0 = time.perf_counter()
-    ev, backend_used = make_axis_evaluator(cost, workers, scheduler, backend)
+    if not (isinstance(workers, int) and workers >= 1):
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    ev, backend_used = make_axis_evaluator(cost, workers, scheduler, backend,
+                                           scheduler_timeout_s)
     with ev:
         if resume:
             res = ga_resume(run_dir, ev, cfg, stop_after=stop_after, progress=progress)

@@ -24,7 +24,8 @@ def cmd_tune(args: argparse.Namespace) -> int:
                          scheduler=args.scheduler, backend="dask" if args.dask else None,
                          run_dir=run_dir, resume=args.resume is not None,
                          out_dir=args.out_dir, progress=not args.quiet,
-                         stop_after=args.stop_after)
+                         stop_after=args.stop_after,
+                         scheduler_timeout_s=args.scheduler_timeout)
     except (ConnectionError, TimeoutError) as e:
         print(f"jsbcub: {e}", file=sys.stderr)
         return 2
@@ -82,6 +83,8 @@ def add_tuning_parsers(sub: argparse._SubParsersAction) -> None:
                     help="mutations: thesis (unifMutation 8) or gaot (GAOT's defaults)")
     sp.add_argument("--workers", type=int, default=2, help="worker processes")
     sp.add_argument("--scheduler", help="Dask scheduler address tcp://HOST:PORT")
+    sp.add_argument("--scheduler-timeout", type=float, default=10.0,
+                    help="seconds to wait for the Dask scheduler and its workers")
     sp.add_argument("--dask", action="store_true", help="a local Dask cluster of --workers")
     sp.add_argument("--run-dir", help="checkpoint folder (default runs/tune/LOOP_KIND_seedS)")
     sp.add_argument("--resume", metavar="DIR", help="continue the run checkpointed in DIR")
