@@ -1,4 +1,4 @@
-"""Command line: `jsbcub trim|linearize|modes|main|validate|fly|build-aircraft|tune|compare`.
+"""Command line: `jsbcub trim|linearize|modes|main|validate|fly|build-aircraft|tune|compare|anfis`.
 
 Every command takes --airspeed (m/s, default 15) and --altitude (m, default 150); values are
 SI and radians. Without --json a readable table prints our value beside the thesis's.
@@ -271,6 +271,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.set_defaults(func=cmd_build_aircraft)
     from .tuning_cli import add_tuning_parsers
     add_tuning_parsers(sub)
+    from .anfis.cli import add_anfis_parser
+    add_anfis_parser(sub)
     return p
 
 

@@ -156,9 +156,10 @@ def parse_scenario(d: dict, source: str = "<dict>") -> Scenario:
     _check_keys(f"{source} [controller]", ctl, CONTROLLER_KEYS)
     loops = list(ctl.get("loops", []))
     for name in loops:
-        if name not in LOOP_BUILDERS:
+        if name not in LOOP_BUILDERS and not (name.startswith("anfis:") and name[6:]):
             raise ScenarioError(f"{source} [controller]: unknown loop {name!r}; allowed: "
-                                f"{', '.join(LOOP_BUILDERS)}")
+                                f"{', '.join(LOOP_BUILDERS)}, or anfis:<name> (a trained "
+                                f"ANFIS controller in controllers/anfis/)")
     gains = ctl.get("gains", "classical")
     if gains not in ("classical", "thesis"):
         raise ScenarioError(f"{source} [controller]: gains = {gains!r}; allowed: classical, "
@@ -296,13 +297,15 @@ LOOP_BUILDERS = {
 def build_autopilot(loops: list[str], gains: str, tr) -> Autopilot:
     """The autopilot of a scenario, loops in the given (outer to inner) order."""
     g = load_gains(gains)
-    missing = [n for n in loops if n not in g and n not in (
+    missing = [n for n in loops if n not in g and not n.startswith("anfis:") and n not in (
         "sideslip_hold", "pitch_attitude_scheduled", "airspeed_hold_scheduled",
         "airspeed_pitch_hold", "airspeed_hold_schedule_frozen")]
     if missing:
         raise ScenarioError(f"gain set {gains!r} has no gains for {', '.join(missing)}; it "
                             f"has: {', '.join(g)}")
-    built = [LOOP_BUILDERS[n](g, tr) for n in loops]
+    from .anfis.control import build_anfis_loop
+    built = [build_anfis_loop(n[6:], tr) if n.startswith("anfis:") else LOOP_BUILDERS[n](g, tr)
+             for n in loops]
     if "heading_hold" in loops:      # heading changes roll in gently (adverse-yaw sideslip)
         lim = g["heading_hold"].get("roll_rate_limit")
         for lp in built:
