@@ -67,14 +67,14 @@ def _f(v: Any, fmt: str = ".4g") -> str:
 
 def comparison_table(res: dict[str, Any]) -> str:
     """The comparison as a text table, thesis Tr/Ts/Mp beside ours."""
-    hdr = (f"{'controller':<20}{'Tr s':>8}{'Ts s':>8}{'Mp %':>8}{'Tp s':>8}{'ITAE':>10}"
+    hdr = (f"{'controller':<28}{'Tr s':>8}{'Ts s':>8}{'Mp %':>8}{'Tp s':>8}{'ITAE':>10}"
            f"{'dbl RMS':>10}{'dbl ITAE':>10}  {'thesis Tr':>9}{'Ts':>8}{'Mp %':>8}")
     turb = res.get("turbulence_seed")
     out = [f"loop {res['loop']}" + (f", moderate turbulence seed {turb}" if turb is not None
                                     else ", calm air"), hdr]
     for r in res["rows"]:
         th = r.get("thesis") or {}
-        out.append(f"{r['controller']:<20}{_f(r['rise_time_s'], '.3f'):>8}"
+        out.append(f"{r['controller']:<28}{_f(r['rise_time_s'], '.3f'):>8}"
                    f"{_f(r['settling_time_s'], '.3f'):>8}{_f(r['overshoot_pct'], '.2f'):>8}"
                    f"{_f(r['peak_time_s'], '.3f'):>8}{_f(r['itae'], '.3e'):>10}"
                    f"{_f(r['doublet_rms'], '.4f'):>10}{_f(r['doublet_itae'], '.3e'):>10}  "

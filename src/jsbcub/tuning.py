@@ -54,13 +54,15 @@ __all__ = ["AXES", "Axis", "AxisLoop", "ControllerSpec", "AxisCost", "AxisFlight
            "STEP_RAD", "STEP_S", "DOUBLET_RAD", "DOUBLET_S", "axis_autopilot",
            "step_reference", "doublet_reference", "evaluate_controller", "TUNED_DIR",
            "load_tuned", "classic_spec", "thesis_specs", "comparison_specs",
-           "CONTROLLER_KINDS", "default_fuzzy_scaling"]
+           "CONTROLLER_KINDS", "default_fuzzy_scaling", "LOOP_BOUNDS", "tuning_config",
+           "run_tuning", "design_axis_pid", "make_axis_evaluator"]
 
 STEP_RAD = 0.087
 STEP_S = 4.0
 DOUBLET_RAD = math.radians(5.0)
 DOUBLET_S = 6.0
 CONTROLLER_KINDS = ("pid", "fuzzy-pid")
+DERIVATIVE_N = 50.0        # derivative filter N (rad/s) of every PID and fuzzy PID here
 TUNED_DIR = Path(__file__).resolve().parents[2] / "controllers" / "tuned"
 
 
@@ -144,11 +146,11 @@ class ControllerSpec:
     def build(self, axis: Axis) -> PID | FuzzyPID:
         lim = axis.limit_rad
         if self.kind == "pid":
-            return PID(self.kp, self.ki, self.kd, lo=-lim, hi=lim,
+            return PID(self.kp, self.ki, self.kd, n=DERIVATIVE_N, lo=-lim, hi=lim,
                        derivative_on="measurement", b=self.b)
         k1, k2 = default_fuzzy_scaling(axis)
         return FuzzyPID(self.kp, self.ki, self.kd, self.k1 or k1, self.k2 or k2,
-                        lo=-lim, hi=lim, b=self.b)
+                        n=DERIVATIVE_N, lo=-lim, hi=lim, b=self.b)
 
     def to_dict(self) -> dict[str, Any]:
         return {k: getattr(self, k) for k in ("label", "kind", "kp", "ki", "kd", "b", "k1",
@@ -175,11 +177,21 @@ class AxisLoop(Loop):
         cmd[self._channel] -= self.controller.update(refs[self._signal], y, dt)
 
 
+SUPPORT_CHANNELS: Mapping[str, str] = {"roll_attitude": "aileron", "yaw_damper": "rudder",
+                                       "pitch_attitude_pid": "elevator",
+                                       "airspeed_hold": "throttle"}
+
+
 def axis_autopilot(axis: Axis, loop: Loop, tr: Any, gains: str = "classical") -> Autopilot:
-    """The support loops of `axis` (from the `gains` set) around the loop under test."""
+    """The support loops of `axis` (from the `gains` set) around the loop under test. A loop
+    under test that drives more surfaces than the axis's (``loop.spec.channels``, e.g. an
+    ANFIS lateral controller on aileron and rudder) replaces the support loops on them."""
     from .scenario import LOOP_BUILDERS, load_gains
     g = load_gains(gains)
-    return Autopilot([LOOP_BUILDERS[n](g, tr) for n in axis.support] + [loop])
+    spec = getattr(loop, "spec", None)
+    owned = set(getattr(spec, "channels", ()) or ()) | {axis.channel}
+    keep = [n for n in axis.support if SUPPORT_CHANNELS[n] not in owned]
+    return Autopilot([LOOP_BUILDERS[n](g, tr) for n in keep] + [loop])
 
 
 def step_reference(t: float) -> float:
@@ -343,8 +355,11 @@ class AxisCost:
         ControllerSpec("check", self.kind, 0.0, 0.0, 0.0)
 
     def spec(self, x: Sequence[float]) -> ControllerSpec:
+        """Genes (Kp, Ki, Kd), or (Kp, Ki, Kd, K1, K2) for a fuzzy PID that tunes its
+        scaling gains too."""
+        k1, k2 = (float(x[3]), float(x[4])) if len(x) == 5 else (self.k1, self.k2)
         return ControllerSpec("candidate", self.kind, float(x[0]), float(x[1]), float(x[2]),
-                              b=self.b, k1=self.k1, k2=self.k2)
+                              b=self.b, k1=k1, k2=k2)
 
     def __call__(self, x: np.ndarray) -> float:
         from .ga import get_cost_function
@@ -488,28 +503,68 @@ def _git_rev() -> str:
         return "unknown"
 
 
+LOOP_BOUNDS: Mapping[str, tuple[tuple[float, float], ...]] = {
+    "pitch": ((0.0, 50.0), (0.0, 150.0), (0.0, 5.0)),
+    "roll": ((0.0, 20.0), (0.0, 50.0), (0.0, 2.0)),
+    "yaw": ((0.0, 40.0), (0.0, 40.0), (0.0, 10.0)),
+}
+"""Default GA search bounds of (Kp, Ki, Kd) per loop, thesis sign; the initial population is
+uniform in them. Each covers about 5x our classic gain of that loop (axis_classic.json,
+classical.json) in the stabilising sign. The thesis's [-100, 100] (initial [0, 40]) for
+every gene (``bounds="thesis"``) spends half its volume on destabilising signs and gives Kd
+the range of Kp, while Kd's useful range here is ~50x smaller: with it a population of 40
+held no individual better than ITAE 0.045 on the pitch loop and never left that plateau,
+and on the roll loop (which limit-cycles above Kp ~ 8) the GA ended 20x worse than our
+classic PID."""
+
+
+def _gene_bounds(axis: str, bounds: str | Sequence[float] | None
+                 ) -> tuple[tuple, tuple]:
+    from .ga import THESIS_BOUNDS, THESIS_INIT_BOUNDS
+    if bounds is None or (isinstance(bounds, str) and bounds == "loop"):
+        return LOOP_BOUNDS[axis], LOOP_BOUNDS[axis]
+    if isinstance(bounds, str):
+        if bounds != "thesis":
+            raise ValueError(f"bounds {bounds!r}: give 'thesis', 'loop', LOW HIGH or six "
+                             f"numbers (LOW HIGH for Kp, Ki, Kd)")
+        return THESIS_BOUNDS, THESIS_INIT_BOUNDS
+    v = [float(x) for x in bounds]
+    if len(v) == 2:
+        b = ((v[0], v[1]),) * 3
+    elif len(v) == 6:
+        b = ((v[0], v[1]), (v[2], v[3]), (v[4], v[5]))
+    else:
+        raise ValueError(f"bounds: {len(v)} numbers given; give LOW HIGH (every gain) or "
+                         f"six numbers (LOW HIGH for Kp, Ki, Kd)")
+    return b, b
+
+
+SCALING_BOUNDS = ((0.5, 50.0), (0.01, 5.0))
+"""GA bounds of the fuzzy PID's K1 (1/rad) and K2 (s/rad) when they are tuned too."""
+
+
 def tuning_config(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: int = 0,
-                  objective: str = "itae", bounds: Sequence[float] | None = None,
-                  init_bounds: Sequence[float] | None = None, operators: str = "thesis"):
-    """The GAConfig of a tuning run (3 genes Kp, Ki, Kd; thesis defaults), validated."""
+                  objective: str = "itae", bounds: str | Sequence[float] | None = None,
+                  operators: str = "gaot", tune_scaling: bool = False):
+    """The GAConfig of a tuning run (3 genes Kp, Ki, Kd), validated. bounds: None or "loop"
+    (:data:`LOOP_BOUNDS`), "thesis" ([-100, 100], initial [0, 40]), (low, high) for every
+    gene or six numbers; the initial population is uniform in the search bounds except for
+    "thesis". tune_scaling: two more genes, the fuzzy PID's K1 and K2 (:data:`SCALING_BOUNDS`).
+    """
     from .ga import GAConfig, OperatorSpec
     get_axis(axis)
     ControllerSpec("check", kind, 0.0, 0.0, 0.0)
     sets = _operator_sets()
     if operators not in sets:
         raise ValueError(f"unknown operator set {operators!r}; valid: {', '.join(sets)}")
-    kw: dict[str, Any] = {"pop_size": pop, "generations": gens, "seed": seed,
-                          "objective": objective, "mutations": sets[operators],
-                          "crossovers": (OperatorSpec("arithXover", 4),)}
-    if bounds is not None:
-        kw["bounds"] = (tuple(bounds),) * 3
-    if init_bounds is not None:
-        kw["init_bounds"] = (tuple(init_bounds),) * 3
-    elif bounds is not None:
-        lo, hi = bounds
-        kw["init_bounds"] = ((max(lo, 0.0), min(hi, 40.0)),) * 3 if lo <= 40 and hi >= 0 \
-            else (tuple(bounds),) * 3
-    return GAConfig(**kw)
+    b, ib = _gene_bounds(axis, bounds)
+    if tune_scaling:
+        if kind != "fuzzy-pid":
+            raise ValueError("tune_scaling (K1, K2 genes) applies to the fuzzy-pid controller")
+        b, ib = tuple(b) + SCALING_BOUNDS, tuple(ib) + SCALING_BOUNDS
+    return GAConfig(pop_size=pop, generations=gens, seed=seed, objective=objective,
+                    mutations=sets[operators], crossovers=(OperatorSpec("arithXover", 4),),
+                    bounds=b, init_bounds=ib)
 
 
 def make_axis_evaluator(cost: AxisCost, workers: int = 2, scheduler: str | None = None,
@@ -530,18 +585,26 @@ def make_axis_evaluator(cost: AxisCost, workers: int = 2, scheduler: str | None 
 
 
 def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: int = 0,
-               objective: str = "itae", bounds: Sequence[float] | None = None,
-               operators: str = "thesis", workers: int = 2, scheduler: str | None = None,
+               objective: str = "itae", bounds: str | Sequence[float] | None = None,
+               operators: str = "gaot", workers: int = 2, scheduler: str | None = None,
                backend: str | None = None, run_dir: Path | str | None = None,
                resume: bool = False, out_dir: Path | str = TUNED_DIR,
                progress: bool = True, stop_after: int | None = None,
-               scheduler_timeout_s: float = 10.0) -> dict[str, Any]:
+               scheduler_timeout_s: float = 10.0, tune_scaling: bool | None = None
+               ) -> dict[str, Any]:
     """GA-tune the (Kp, Ki, Kd) of a `kind` controller on `axis` on JSBSim, checkpointing
     every generation in `run_dir`; with `resume` continue the run checkpointed there.
 
     Every input is checked (config, loop, controller, backend and its scheduler) before a
     checkpoint is touched. A completed run is verified on the step and doublet and written
-    to ``out_dir/<axis>_<kind>.json`` with provenance; returns that record."""
+    to ``out_dir/<axis>_<kind>.json`` with provenance; returns that record.
+
+    tune_scaling: a fuzzy PID's K1, K2 become genes 4 and 5 (default: the thesis's three
+    genes, K1 K2 hand-set by :func:`default_fuzzy_scaling`). Measured on the pitch loop: the
+    five-gene GA reaches calm-air ITAE 0.00181 (three genes 0.00234) with K2 at 4.97 s/rad,
+    so that any error rate above 0.2 rad/s saturates the FIS input; in moderate turbulence
+    the adaptation then chases the gusts (ITAE 0.153 against our classic PID's 0.022, seed
+    12). Tuned in calm air, the hand-set scaling is the robust choice."""
     import datetime as _dt
     import time
 
@@ -549,8 +612,10 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
     from .ga import GeneticAlgorithm
     from .ga import resume as ga_resume
     from .io import write_json, write_text
+    if tune_scaling is None:
+        tune_scaling = False
     cfg = tuning_config(axis, kind, pop=pop, gens=gens, seed=seed, objective=objective,
-                        bounds=bounds, operators=operators)
+                        bounds=bounds, operators=operators, tune_scaling=tune_scaling)
     ax = AXES[axis]
     k1, k2 = default_fuzzy_scaling(ax) if kind == "fuzzy-pid" else (None, None)
     cost = AxisCost(axis, kind, objective, k1=k1, k2=k2)
@@ -581,8 +646,10 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
               zip(h.generation, h.evaluations, h.best_cost, h.mean_cost, strict=True)]
     write_text(run_dir / "history.csv", "\n".join(lines) + "\n")
     res.plot(run_dir / "history.png", f"GA {kind} on the {axis} loop (seed {seed})")
+    if tune_scaling:
+        k1, k2 = float(res.x[3]), float(res.x[4])
     spec = ControllerSpec(f"{kind.replace('-', '_')}_ga" if kind == "fuzzy-pid" else "ga_pid",
-                          kind, *(float(v) for v in res.x), k1=k1, k2=k2,
+                          kind, *(float(v) for v in res.x[:3]), k1=k1, k2=k2,
                           source=f"controllers/tuned/{axis}_{kind.replace('-', '_')}.json")
     record: dict[str, Any] = {
         "controller": spec.to_dict(),
@@ -594,6 +661,8 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
         "provenance": {
             "made_by": f"jsbcub tune {axis} --controller {kind}",
             "seed": seed, "objective": objective, "operators": operators,
+            "bounds": "loop" if bounds is None else bounds,
+            "genes": ["kp", "ki", "kd"] + (["k1", "k2"] if tune_scaling else []),
             "ga_config": cfg.to_dict(),
             "budget": {"pop": pop, "generations": gens, "evaluations": res.n_evaluations},
             "test": f"{STEP_RAD} rad step of the {ax.signal} reference, {STEP_S} s, "

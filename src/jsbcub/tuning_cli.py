@@ -12,6 +12,18 @@ from .tuning import AXES, CONTROLLER_KINDS, TUNED_DIR
 __all__ = ["add_tuning_parsers", "cmd_tune", "cmd_compare"]
 
 
+def _bounds_arg(v: list[str] | None) -> str | tuple[float, ...] | None:
+    if not v:
+        return None
+    if len(v) == 1 and v[0] in ("thesis", "loop"):
+        return v[0]
+    try:
+        return tuple(float(x) for x in v)
+    except ValueError:
+        raise ValueError(f"--bounds {' '.join(v)}: give thesis, loop, LOW HIGH or six "
+                         f"numbers (LOW HIGH for Kp, Ki, Kd)") from None
+
+
 def cmd_tune(args: argparse.Namespace) -> int:
     """GA tuning of one loop on JSBSim; prints the tuned gains and their verification."""
     from .tuning import run_tuning
@@ -19,13 +31,14 @@ def cmd_tune(args: argparse.Namespace) -> int:
     try:
         rec = run_tuning(args.loop, args.controller, pop=args.pop, gens=args.gens,
                          seed=args.seed, objective=args.objective,
-                         bounds=tuple(args.bounds) if args.bounds else None,
+                         bounds=_bounds_arg(args.bounds),
                          operators=args.operators, workers=args.workers,
                          scheduler=args.scheduler, backend="dask" if args.dask else None,
                          run_dir=run_dir, resume=args.resume is not None,
                          out_dir=args.out_dir, progress=not args.quiet,
                          stop_after=args.stop_after,
-                         scheduler_timeout_s=args.scheduler_timeout)
+                         scheduler_timeout_s=args.scheduler_timeout,
+                         tune_scaling=args.tune_scaling)
     except (ConnectionError, TimeoutError) as e:
         print(f"jsbcub: {e}", file=sys.stderr)
         return 2
@@ -77,10 +90,14 @@ def add_tuning_parsers(sub: argparse._SubParsersAction) -> None:
     sp.add_argument("--seed", type=int, default=0)
     sp.add_argument("--objective", default="itae",
                     help="itae (default), iae, ise, mse_overshoot")
-    sp.add_argument("--bounds", type=float, nargs=2, metavar=("LOW", "HIGH"),
-                    help="search bounds of every gain (thesis -100 100)")
-    sp.add_argument("--operators", default="thesis",
-                    help="mutations: thesis (unifMutation 8) or gaot (GAOT's defaults)")
+    sp.add_argument("--bounds", nargs="+", metavar="B",
+                    help="search bounds: loop (default, scaled per loop), thesis "
+                         "([-100, 100], initial [0, 40]), LOW HIGH, or six numbers")
+    sp.add_argument("--operators", default="gaot",
+                    help="mutations: gaot (GAOT's defaults, default) or thesis (unifMutation 8)")
+    sp.add_argument("--tune-scaling", action="store_true",
+                    help="fuzzy-pid: tune K1, K2 too (5 genes; default: the thesis's 3 genes "
+                         "Kp, Ki, Kd with K1, K2 hand-set)")
     sp.add_argument("--workers", type=int, default=2, help="worker processes")
     sp.add_argument("--scheduler", help="Dask scheduler address tcp://HOST:PORT")
     sp.add_argument("--scheduler-timeout", type=float, default=10.0,
