@@ -15,6 +15,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import numpy as np
+
 from jsbcub.anfis.control import build_anfis_loop
 from jsbcub.compare import compare_loop, comparison_table
 from jsbcub.io import write_json, write_text
@@ -26,7 +28,10 @@ ANFIS_ROWS = {"pitch": ("pitch",), "roll": ("lateral_bank_sideslip", "lateral_ro
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--turbulence-seed", type=int, default=11)
+    ap.add_argument("--turbulence-seed", type=int, default=11,
+                    help="the seed of the full turbulent table")
+    ap.add_argument("--mean-seeds", type=int, nargs=2, default=(11, 16), metavar=("A", "B"),
+                    help="mean step ITAE and doublet RMS over seeds A..B-1")
     ap.add_argument("--out", default="controllers/tuned")
     a = ap.parse_args()
     trim = _flight(15.0, 150.0, "classical").trim
@@ -38,6 +43,21 @@ def main() -> None:
             results.append(res)
             text.append(comparison_table(res))
             print(text[-1], flush=True)
+        extra = [(f"anfis_{n}", build_anfis_loop(n, trim)) for n in names]
+        runs = [compare_loop(loop, k, extra) for k in range(*a.mean_seeds)]
+        mean = {"loop": loop, "seeds": list(range(*a.mean_seeds)), "rows": []}
+        lines = [f"loop {loop}, mean over moderate-turbulence seeds "
+                 f"{a.mean_seeds[0]}-{a.mean_seeds[1] - 1}",
+                 f"{'controller':<28}{'step ITAE':>12}{'dbl RMS':>10}{'dbl ITAE':>10}"]
+        for i, r0 in enumerate(runs[0]["rows"]):
+            vals = {k: float(np.mean([r["rows"][i][k] for r in runs]))
+                    for k in ("itae", "doublet_rms", "doublet_itae")}
+            mean["rows"].append({"controller": r0["controller"], **vals})
+            lines.append(f"{r0['controller']:<28}{vals['itae']:>12.4e}"
+                         f"{vals['doublet_rms']:>10.4f}{vals['doublet_itae']:>10.3e}")
+        results.append(mean)
+        text.append("\n".join(lines))
+        print(text[-1], flush=True)
     out = Path(a.out)
     write_json(out / "comparison.json", {"tables": results})
     write_text(out / "comparison.md", "# Chapter-6 comparison on JSBSim\n\nMade by "
