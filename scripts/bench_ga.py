@@ -60,8 +60,19 @@ def main() -> None:
     ap.add_argument("--generations", type=int, default=20)
     ap.add_argument("--cost-ms", type=float, default=2.0)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--jsbsim", action="store_true",
+                    help="the real objective instead: the 0.087 rad pitch step on JSBSim "
+                         "(jsbcub.tuning.AxisCost); --cost-ms is then measured, not set")
     args = ap.parse_args()
-    fn = PaddedObjective(PIDSurrogate(), args.cost_ms / 1000.0)
+    if args.jsbsim:
+        from jsbcub.tuning import AxisCost
+        fn = AxisCost("pitch")
+        t = time.perf_counter()
+        for x in ((2.0, 5.0, 0.2), (10.0, 30.0, 0.5), (20.0, 10.0, 1.0)):
+            fn(np.array(x))
+        args.cost_ms = (time.perf_counter() - t) / 3 * 1e3
+    else:
+        fn = PaddedObjective(PIDSurrogate(), args.cost_ms / 1000.0)
     cfg = GAConfig(generations=args.generations, seed=0, objective="itae")
     cfg0 = GAConfig(generations=0, seed=0, objective="itae")
     best: dict[str, float] = {}
