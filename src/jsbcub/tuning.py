@@ -182,12 +182,14 @@ SUPPORT_CHANNELS: Mapping[str, str] = {"roll_attitude": "aileron", "yaw_damper":
                                        "airspeed_hold": "throttle"}
 
 
-def axis_autopilot(axis: Axis, loop: Loop, tr: Any, gains: str = "classical") -> Autopilot:
-    """The support loops of `axis` (from the `gains` set) around the loop under test. A loop
-    under test that drives more surfaces than the axis's (``loop.spec.channels``, e.g. an
-    ANFIS lateral controller on aileron and rudder) replaces the support loops on them."""
+def axis_autopilot(axis: Axis, loop: Loop, tr: Any,
+                   gains: str | Mapping[str, Mapping[str, float]] = "classical") -> Autopilot:
+    """The support loops of `axis` (from the `gains` set, a name or the loaded gains) around
+    the loop under test. A loop under test that drives more surfaces than the axis's
+    (``loop.spec.channels``, e.g. an ANFIS lateral controller on aileron and rudder)
+    replaces the support loops on them."""
     from .scenario import LOOP_BUILDERS, load_gains
-    g = load_gains(gains)
+    g = load_gains(gains) if isinstance(gains, str) else gains
     spec = getattr(loop, "spec", None)
     owned = set(getattr(spec, "channels", ()) or ()) | {axis.channel}
     keep = [n for n in axis.support if SUPPORT_CHANNELS[n] not in owned]
@@ -218,11 +220,13 @@ class AxisFlight:
 
     def __init__(self, airspeed: float = 15.0, altitude: float = 150.0,
                  gains: str = "classical") -> None:
+        from .scenario import load_gains
         from .sim import Simulator
         from .trim import trim
         self.sim = Simulator()
         self.trim = trim(self.sim, airspeed=airspeed, altitude=altitude)
         self.gains = gains
+        self._gains = load_gains(gains)     # read once: every GA evaluation builds loops
 
     def fly(self, axis: Axis, spec: ControllerSpec | Loop, profile: str = "step",
             turbulence_seed: int | None = None, duration_s: float | None = None
@@ -230,15 +234,14 @@ class AxisFlight:
         """Fly `profile` ("step" or "doublet") with the controller `spec` (or a ready
         Loop) on `axis`. Returns t, reference and signal arrays (absolute, rad) and
         `diverged` (the flight stops at the first non-finite state; arrays up to there)."""
-        from .sim import SimulationDiverged
+        from .sim import SimulationDiverged, Simulator
         if profile not in PROFILES:
             raise ValueError(f"unknown test profile {profile!r}; valid: {', '.join(PROFILES)}")
         ref_fn, dur = PROFILES[profile]
         dur = duration_s or dur
-        from .sim import Simulator
         sim, tr = Simulator(), self.trim
         loop = AxisLoop(axis, spec.build(axis)) if isinstance(spec, ControllerSpec) else spec
-        ap = axis_autopilot(axis, loop, tr, self.gains)
+        ap = axis_autopilot(axis, loop, tr, self._gains)
         sim.set_state(tr.state, tr.inputs)
         sim.set_trims(tr.inputs)
         sim.set_inputs((0.0, 0.0, 0.0, 0.0))
@@ -278,10 +281,6 @@ class AxisFlight:
         except SimulationDiverged:
             diverged = True
             k = i - 1
-        finally:
-            if env is not None:
-                sim.set_wind_ned((0.0, 0.0, 0.0))
-                sim.set_gust_rates((0.0, 0.0, 0.0))
         return {"t": t[:k + 1], "reference": r[:k + 1], "signal": y[:k + 1],
                 "diverged": diverged, "base": base[sig]}
 
