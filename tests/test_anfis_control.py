@@ -7,6 +7,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -124,10 +125,13 @@ def test_committed_pitch_model_imitates_its_teacher_to_round_off():
 
 def test_cli_trains_and_flies_pitch_on_a_small_budget(tmp_path, capsys):
     argv = ["anfis", "train", "pitch", "--epochs", "2", "--flights", "2", "--duration", "4",
-            "--models-dir", str(tmp_path), "--json"]
+            "--models-dir", str(tmp_path), "--plots", str(tmp_path / "fig"), "--json"]
     assert main(argv) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["recorded"] and res["epochs"] == 2
+    assert sorted(Path(f).name for f in res["plots"]) == [
+        "elevator_mfs.png", "elevator_surface.png", "elevator_training.png"]
+    assert all(Path(f).stat().st_size > 5000 for f in res["plots"])    # Figs 7.7-7.10
     el = res["outputs"]["elevator"]
     assert el["n_train"] > 0 and el["n_check"] > 0
     assert math.isfinite(el["train_rmse"]) and math.isfinite(el["check_rmse"])

@@ -462,13 +462,20 @@ class _QuietStdout:
     """Silence JSBSim's banner printed by the C++ library on stdout during load."""
 
     def __enter__(self) -> None:
+        import io
         import sys
         sys.stdout.flush()
         self._fd = os.dup(1)
         self._null = os.open(os.devnull, os.O_WRONLY)
         os.dup2(self._null, 1)
+        # a Python-level stdout that is not fd 1 (pytest's capsys, a notebook) gets the
+        # banner through the bindings' own writes: swallow those too
+        self._py = sys.stdout
+        sys.stdout = io.StringIO()
 
     def __exit__(self, *exc: object) -> None:
+        import sys
+        sys.stdout = self._py
         os.dup2(self._fd, 1)
         os.close(self._fd)
         os.close(self._null)

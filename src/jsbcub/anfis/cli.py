@@ -46,6 +46,9 @@ def add_anfis_parser(subparsers: Any) -> None:
                    help="record the data again even if a matching file exists")
     t.add_argument("--models-dir", default=None, help="folder of the trained files "
                    "(default controllers/anfis)")
+    t.add_argument("--plots", default="out/anfis", help="folder for the figures of each "
+                   "output (training curves, MFs before/after, surface: thesis Figs "
+                   "7.7-7.10); '' for none")
     t.add_argument("--json", action="store_true", help="print the summary as JSON")
     f = sub.add_parser("fly", help="fly a trained controller and print its metrics")
     f.add_argument("name", help="controller name (see `jsbcub anfis list`)")
@@ -97,6 +100,8 @@ def _train(args: argparse.Namespace) -> int:
     else:
         res = train_controller(args.name, **kw)
     res["wall_s"] = time.perf_counter() - t0
+    if args.plots:
+        res["plots"] = _plot_trained(res["file"], Path(args.plots) / args.name)
     if args.json:
         print(json.dumps(res, indent=2))
         return 0
@@ -109,8 +114,28 @@ def _train(args: argparse.Namespace) -> int:
               f"{r['train_rmse']:>12.3e}{r['check_rmse']:>12.3e}{r['target_rms']:>12.3e}")
     print(f"  thesis training RMSE: {res['thesis_train_rmse']:.3g} (units not stated there); "
           "RMSE here in rad of surface command")
-    print(f"wrote {res['file']}")
+    print(f"wrote {res['file']}" + (f" and {len(res['plots'])} figures in "
+                                      f"{Path(args.plots) / args.name}" if args.plots else ""))
     return 0
+
+
+def _plot_trained(path: str, out: Path) -> list[str]:
+    """Figs 7.7-7.10 of each output of a trained controller file: training/checking RMSE
+    per epoch, MFs before and after training, the surface over its first two inputs."""
+    from .model import ANFIS
+    from .plots import plot_mfs, plot_surface, plot_training
+    doc = json.loads(Path(path).read_text())
+    files = []
+    for o in doc["outputs"]:
+        model = ANFIS.from_dict(o["model"])
+        ch, names = o["channel"], o["inputs"]
+        title = f"{doc['name']}: {', '.join(names)} -> {ch}"
+        if model.history is not None:
+            files.append(plot_training(model.history, out / f"{ch}_training.png", title))
+        files.append(plot_mfs(model, out / f"{ch}_mfs.png", names, title=title))
+        files.append(plot_surface(model, out / f"{ch}_surface.png", (0, 1),
+                                  input_names=names, output_name=ch, title=title))
+    return [str(f) for f in files]
 
 
 def substitute_loops(name: str, loops: list[str]) -> list[str]:
