@@ -156,7 +156,7 @@ def parse_scenario(d: dict, source: str = "<dict>") -> Scenario:
     _check_keys(f"{source} [controller]", ctl, CONTROLLER_KEYS)
     loops = list(ctl.get("loops", []))
     for name in loops:
-        if name not in LOOP_BUILDERS and not (name.startswith("anfis:") and name[6:]):
+        if name not in LOOP_BUILDERS and not _anfis_name(name):
             raise ScenarioError(f"{source} [controller]: unknown loop {name!r}; allowed: "
                                 f"{', '.join(LOOP_BUILDERS)}, or anfis:<name> (a trained "
                                 f"ANFIS controller in controllers/anfis/)")
@@ -294,18 +294,31 @@ LOOP_BUILDERS = {
 }
 
 
+ANFIS_PREFIX = "anfis:"
+
+
+def _anfis_name(loop: str) -> str:
+    """The model name of an ``anfis:<name>`` loop, '' for any other loop."""
+    return loop[len(ANFIS_PREFIX):] if loop.startswith(ANFIS_PREFIX) else ""
+
+
+def _build_loop(name: str, g: dict, tr) -> Loop:
+    if _anfis_name(name):
+        from .anfis.control import build_anfis_loop
+        return build_anfis_loop(_anfis_name(name), tr)
+    return LOOP_BUILDERS[name](g, tr)
+
+
 def build_autopilot(loops: list[str], gains: str, tr) -> Autopilot:
     """The autopilot of a scenario, loops in the given (outer to inner) order."""
     g = load_gains(gains)
-    missing = [n for n in loops if n not in g and not n.startswith("anfis:") and n not in (
+    missing = [n for n in loops if n not in g and not _anfis_name(n) and n not in (
         "sideslip_hold", "pitch_attitude_scheduled", "airspeed_hold_scheduled",
         "airspeed_pitch_hold", "airspeed_hold_schedule_frozen")]
     if missing:
         raise ScenarioError(f"gain set {gains!r} has no gains for {', '.join(missing)}; it "
                             f"has: {', '.join(g)}")
-    from .anfis.control import build_anfis_loop
-    built = [build_anfis_loop(n[6:], tr) if n.startswith("anfis:") else LOOP_BUILDERS[n](g, tr)
-             for n in loops]
+    built = [_build_loop(n, g, tr) for n in loops]
     if "heading_hold" in loops:      # heading changes roll in gently (adverse-yaw sideslip)
         lim = g["heading_hold"].get("roll_rate_limit")
         for lp in built:

@@ -55,7 +55,7 @@ __all__ = ["AXES", "Axis", "AxisLoop", "ControllerSpec", "AxisCost", "AxisFlight
            "step_reference", "doublet_reference", "evaluate_controller", "TUNED_DIR",
            "load_tuned", "classic_spec", "thesis_specs", "comparison_specs",
            "CONTROLLER_KINDS", "default_fuzzy_scaling", "LOOP_BOUNDS", "tuning_config",
-           "run_tuning", "design_axis_pid", "make_axis_evaluator"]
+           "run_tuning", "design_axis_pid", "make_axis_evaluator", "get_axis"]
 
 STEP_RAD = 0.087
 STEP_S = 4.0
@@ -589,7 +589,7 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
                backend: str | None = None, run_dir: Path | str | None = None,
                resume: bool = False, out_dir: Path | str = TUNED_DIR,
                progress: bool = True, stop_after: int | None = None,
-               scheduler_timeout_s: float = 10.0, tune_scaling: bool | None = None
+               scheduler_timeout_s: float = 10.0, tune_scaling: bool = False
                ) -> dict[str, Any]:
     """GA-tune the (Kp, Ki, Kd) of a `kind` controller on `axis` on JSBSim, checkpointing
     every generation in `run_dir`; with `resume` continue the run checkpointed there.
@@ -611,8 +611,6 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
     from .ga import GeneticAlgorithm
     from .ga import resume as ga_resume
     from .io import write_json, write_text
-    if tune_scaling is None:
-        tune_scaling = False
     cfg = tuning_config(axis, kind, pop=pop, gens=gens, seed=seed, objective=objective,
                         bounds=bounds, operators=operators, tune_scaling=tune_scaling)
     ax = AXES[axis]
