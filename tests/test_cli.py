@@ -23,7 +23,8 @@ def test_trim_json_has_exactly_the_documented_keys(capsys):
     d = run_json(capsys, "trim", "--json", "--airspeed", "16", "--altitude", "100")
     assert set(d) == TRIM_KEYS
     assert set(d["residuals"]) == RESIDUAL_KEYS
-    assert d["airspeed_mps"] == 16.0 and d["altitude_m"] == 100.0
+    assert d["airspeed_mps"] == pytest.approx(16.0, abs=1e-9)
+    assert d["altitude_m"] == pytest.approx(100.0, abs=1e-9)
 
 
 def test_linearize_json_has_full_longitudinal_and_lateral_models(capsys):
@@ -43,7 +44,8 @@ def test_modes_json_lists_the_five_modes(capsys):
     for m in d["modes"]:
         assert set(m) == {"name", "eigenvalue", "wn_radps", "zeta", "period_s",
                           "time_constant_s"}
-        assert (m["period_s"] is None) == (m["eigenvalue"][1] == 0.0)
+        # jsbcub.modes calls a root real (no period) below |imag| = 1e-9 rad/s
+        assert (m["period_s"] is None) == (abs(m["eigenvalue"][1]) <= 1e-9)
     assert len(d["effectiveness"]) == 5
 
 

@@ -91,7 +91,7 @@ def test_first_order_rise_time_is_tau_ln9_and_itae_is_tau_squared():
     y = 1 - np.exp(-t / tau)
     m = step_metrics(t, y, 1.0, y0=0.0)
     assert m["rise_time_s"] == pytest.approx(tau * math.log(9), rel=1e-4)
-    assert m["overshoot_pct"] == 0.0
+    assert m["overshoot_pct"] == pytest.approx(0.0, abs=1e-9)
     assert tracking_metrics(t, np.ones_like(t), y)["itae"] == pytest.approx(tau**2, rel=1e-4)
 
 

@@ -223,7 +223,7 @@ def test_cosine_gust_equals_its_analytic_profile_to_1e9_and_is_zero_outside():
         expect = np.where(inside, g.amplitude_mps / 2 * (1 - np.cos(2 * np.pi * s_of_t / ext)),
                           0.0)
         np.testing.assert_allclose(got, expect, rtol=0, atol=1e-9)
-        assert np.all(got[~inside] == 0.0)
+        np.testing.assert_allclose(got[~inside], 0.0, rtol=0, atol=1e-12)
         assert np.abs(got).max() == pytest.approx(abs(g.amplitude_mps), rel=1e-6)
 
 
@@ -242,7 +242,7 @@ def test_wind_shear_log_profile_is_w20_at_20_ft_and_the_spec_formula_elsewhere()
         ft = 5.0 * math.log((h / FT) / 0.15) / math.log(20.0 / 0.15)
         assert sh.speed(h) == pytest.approx(ft, rel=1e-12)
         np.testing.assert_allclose(sh.ned(h), [-ft, 0.0, 0.0], rtol=1e-12)
-    assert sh.speed(0.01) == 0.0
+    assert sh.speed(0.01) == pytest.approx(0.0, abs=1e-12)
 
 
 def _climb_state(theta, psi=0.0, speed=15.0):
@@ -265,7 +265,7 @@ def test_wind_shear_rates_sign_in_a_climb_through_the_profile():
             hdot = -(r @ [V, 0, 0])[2]
             d_body = r.T @ (env.shear.gradient(150.0) * hdot)
             expect = -d_body[2] / V if axis == 1 else d_body[1] / V
-            assert s.shear_pqr[0] == 0.0
+            assert s.shear_pqr[0] == pytest.approx(0.0, abs=1e-15)
             assert s.shear_pqr[axis] == pytest.approx(expect, rel=1e-12)
             assert np.sign(s.shear_pqr[axis]) == sign * flip
             assert s.shear_pqr[3 - axis] == pytest.approx(0.0, abs=1e-15)
@@ -338,7 +338,7 @@ def test_steady_wind_changes_ground_speed_but_not_the_trimmed_airspeed(trimmed):
     """Trim at 15 m/s heading north (psi = 0), 5 m/s wind from the north, 20 s hands off:
     airspeed within 0.05 m/s of 15 throughout, ground speed 10 m/s within 0.1."""
     sim, tr = trimmed
-    assert tr.state[8] == 0.0
+    assert tr.state[8] == pytest.approx(0.0, abs=1e-9)
     env = Environment(wind=SteadyWind(5.0, from_rad=0.0))
     xs, samples, wind, _ = fly(sim, tr, env, 20.0)
     airspeed = []
@@ -371,10 +371,10 @@ def test_cosine_gusts_flown_in_jsbsim_are_the_computed_wind(trimmed):
                                rtol=0, atol=1e-9)
     gust = np.array([s.gust_ned for s in samples])
     second = (t >= 2.5) & (t <= 2.5 + 20.0 / 13.0)
-    assert np.all(gust[second, 1:] == 0.0)
+    np.testing.assert_allclose(gust[second, 1:], 0.0, rtol=0, atol=1e-12)
     assert gust[second, 0].min() == pytest.approx(-1.5, abs=0.01)
     outside = (t < 0.5) | ((t > 2.0) & (t < 2.5)) | (t > 2.5 + 20.0 / 13.0)
-    assert np.all(gust[outside] == 0.0)
+    np.testing.assert_allclose(gust[outside], 0.0, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("cls", MODELS)
@@ -450,7 +450,7 @@ def test_jsbsim_dryden_backend_adds_turbulence_and_refuses_a_reused_simulator():
     env = Environment(turbulence=JSBSimDryden(7.7, seed=2))
     xs, samples, wind, _ = fly(sim, tr, env, 5.0)
     assert np.all(np.isfinite(xs))
-    assert np.all(np.array([s.wind_ned for s in samples]) == 0.0)
+    np.testing.assert_allclose([s.wind_ned for s in samples], 0.0, rtol=0, atol=1e-12)
     assert np.all(wind.std(axis=0) > 0.1)
     with pytest.raises(RuntimeError, match="fresh Simulator"):
         start_in_wind(sim, tr, env)

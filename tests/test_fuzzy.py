@@ -223,11 +223,12 @@ def test_evaluate_broadcasts_chunks_and_returns_floats_for_scalars(rules):
     out = rules.evaluate(0.25, de)
     assert all(v.shape == (3, 4) for v in out)
     one = rules.evaluate(0.25, float(de[1, 2]))
-    assert isinstance(one.kp, float) and one.ki == out.ki[1, 2]
+    assert isinstance(one.kp, float) and one.ki == pytest.approx(out.ki[1, 2], rel=1e-12, abs=1e-12)
     big_e, big_de = rng.uniform(-1, 1, (2, 10000))        # more than one block
     big = rules.evaluate(big_e, big_de)
     part = rules.evaluate(big_e[9000:], big_de[9000:])
-    assert np.array_equal(big.kd[9000:], part.kd)
+    # the centroid is a BLAS product: its last bits may depend on the block shape
+    np.testing.assert_allclose(big.kd[9000:], part.kd, rtol=1e-12, atol=1e-12)
 
 
 def test_inputs_beyond_the_universe_are_clipped_and_nan_is_rejected(rules):

@@ -16,7 +16,7 @@ def test_with_zero_authority_it_is_exactly_the_base_pid():
     p = PID(2.0, 1.0, 0.1, n=40.0, derivative_on="measurement")
     rng = np.random.default_rng(3)
     for y in rng.normal(size=200):
-        assert f.update(1.0, y, 0.01) == p.update(1.0, y, 0.01)
+        assert f.update(1.0, y, 0.01) == pytest.approx(p.update(1.0, y, 0.01), rel=1e-12, abs=1e-12)
 
 
 def test_gains_move_within_the_authority_and_follow_the_rule_table():

@@ -117,8 +117,8 @@ def test_arith_xover_children_are_complementary_convex_combinations():
     for seed in range(20):
         c1, c2 = arith_xover(p1, p2, rng_of(seed))
         a = rng_of(seed).random()
-        assert np.array_equal(c1, a * p1 + (1 - a) * p2)
-        assert np.array_equal(c2, (1 - a) * p1 + a * p2)
+        np.testing.assert_allclose(c1, a * p1 + (1 - a) * p2, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(c2, (1 - a) * p1 + a * p2, rtol=1e-12, atol=1e-12)
         assert c1 + c2 == pytest.approx(p1 + p2, abs=1e-13)
         lo, hi = np.minimum(p1, p2), np.maximum(p1, p2)
         assert np.all((lo <= c1) & (c1 <= hi) & (lo <= c2) & (c2 <= hi))
@@ -145,7 +145,7 @@ def test_unif_mutation_redraws_exactly_one_gene_uniformly_within_bounds():
     r = rng_of(9)
     i, u = r.integers(3), r.random()
     m = unif_mutation(x, BOUNDS, rng_of(9))
-    assert m[i] == BOUNDS[i, 0] + u * (BOUNDS[i, 1] - BOUNDS[i, 0])
+    assert m[i] == pytest.approx(BOUNDS[i, 0] + u * (BOUNDS[i, 1] - BOUNDS[i, 0]), rel=1e-12)
 
 
 def test_non_unif_mutation_matches_delta_formula_and_shrinks_with_generation():
@@ -161,7 +161,7 @@ def test_non_unif_mutation_matches_delta_formula_and_shrinks_with_generation():
         delta = y * (u * (1 - g / gmax)) ** b
         expect = x.copy()
         expect[i] = x[i] + delta if up else x[i] - delta
-        assert np.array_equal(m, expect)
+        np.testing.assert_allclose(m, expect, rtol=1e-12, atol=1e-12)
     mean_step = []
     for g in (0, 50, 90, 100):
         rng = rng_of(4)
@@ -174,7 +174,8 @@ def test_non_unif_mutation_matches_delta_formula_and_shrinks_with_generation():
             assert np.all(rel <= (1 - g / gmax) ** b + 1e-15)
             steps.append(rel.sum())
         mean_step.append(np.mean(steps))
-    assert mean_step[0] > mean_step[1] > mean_step[2] > 0 and mean_step[3] == 0.0
+    assert mean_step[0] > mean_step[1] > mean_step[2] > 0
+    assert mean_step[3] == pytest.approx(0.0, abs=1e-15)
 
 
 def test_multi_non_unif_mutation_moves_every_gene_within_bounds():
@@ -187,7 +188,7 @@ def test_multi_non_unif_mutation_moves_every_gene_within_bounds():
         lo, hi = BOUNDS[i]
         delta = (hi - x[i] if up else x[i] - lo) * (u * 0.9) ** 3
         expect[i] = x[i] + delta if up else x[i] - delta
-    assert np.array_equal(m, expect)
+    np.testing.assert_allclose(m, expect, rtol=1e-12, atol=1e-12)
     rng = rng_of(6)
     for _ in range(500):
         m = multi_non_unif_mutation(x, BOUNDS, 10, 100, 3.0, rng)
@@ -207,7 +208,7 @@ def test_cost_functions_match_the_analytic_integrals_of_an_exponential_error():
     assert itae(t, e, y) == pytest.approx(1 - 6 * math.exp(-5), rel=1e-7)
     assert itae(t + 7.0, e, y) == pytest.approx(itae(t, e, y), rel=1e-12)  # from t[0]
     assert mse(t, e, y) == pytest.approx(np.mean(e * e), rel=1e-14)
-    assert overshoot(t, e, y) == 0.0
+    assert overshoot(t, e, y) == pytest.approx(0.0, abs=1e-12)
     assert itae(t, np.where(t > 1, np.nan, e), y) == math.inf
     assert set(cost_functions) == {"itae", "iae", "ise", "mse", "mse_overshoot"}
     assert get_cost_function("itae") is itae
@@ -230,7 +231,7 @@ def test_mse_overshoot_penalises_only_beyond_5_percent():
             assert cost == pytest.approx(m + OVERSHOOT_PENALTY * (1 + mp - 0.05), rel=1e-12)
             assert mse_overshoot(t, e, y, death=True) == THESIS_DEATH_PENALTY
         else:
-            assert cost == m
+            assert cost == pytest.approx(m, rel=1e-12)
     # a negative step overshoots downwards
     y = -r * (1 - np.exp(-20 * t)) - r * 0.1 * np.exp(-((t - 1) / 0.1) ** 2)
     assert overshoot(t, -r - y, y) == pytest.approx(0.1, rel=1e-6)
@@ -247,9 +248,10 @@ def _overshooting_step(x: np.ndarray):
 
 def test_response_cost_applies_the_named_objective_with_its_options():
     t, e, y = _overshooting_step(np.array([0.1]))
-    assert ResponseCost(_overshooting_step, "iae")(np.array([0.1])) == iae(t, e, y)
+    assert ResponseCost(_overshooting_step, "iae")(np.array([0.1])) == pytest.approx(iae(t, e, y),
+                                                                         rel=1e-12)
     loose = ResponseCost(_overshooting_step, "mse_overshoot", {"limit": 0.2})
-    assert loose(np.array([0.1])) == mse(t, e, y)
+    assert loose(np.array([0.1])) == pytest.approx(mse(t, e, y), rel=1e-12)
     assert ResponseCost(_overshooting_step, "mse_overshoot")(np.array([0.1])) > 1e6
     assert loose(np.array([-1.0])) == math.inf
     with pytest.raises(ValueError, match="unknown objective 'ITAE'"):

@@ -70,7 +70,7 @@ def test_phugoid_matches_thesis_within_tolerance(reference):
 
 def test_roll_mode_matches_thesis_within_tolerance(reference):
     m = reference[3]["roll"]
-    assert m.eigenvalue.imag == 0.0
+    assert m.eigenvalue.imag == pytest.approx(0.0, abs=1e-9)   # modes.py: real below 1e-9
     assert m.time_constant_s == pytest.approx(0.0532, rel=0.15)
 
 
@@ -92,10 +92,11 @@ def test_modes_are_identified_by_eigenvector_content(reference):
     sp = ma["short_period"].eigenvector
     # phugoid: dominated by u (normalised to 1 at 0 deg, thesis eq. 4.10); short period by
     # w and q; roll by p; spiral by phi
-    assert ph["u"] == (1.0, 0.0)
+    assert ph["u"] == pytest.approx((1.0, 0.0), abs=1e-9)   # (gain, phase deg)
     assert max(sp, key=lambda k: sp[k][0] / {"u": 15, "w": 5, "q": 1.05, "theta": 0.26}[k]) \
         in ("w", "q")
-    assert ma["roll"].eigenvector["p"][0] == 1.0
+    # v / v[k] in complex arithmetic gives 1 to a few ulp (0.9999999999999999 on numpy 2.4)
+    assert ma["roll"].eigenvector["p"][0] == pytest.approx(1.0, abs=1e-12)
     sl = ma["spiral"].eigenvector
     assert sl["phi"][0] > sl["p"][0]
 

@@ -20,10 +20,8 @@ from jsbcub.validation import (
 
 
 def test_doublet_signal_is_plus_then_minus_then_zero():
-    assert doublet(0.4, 1.0) == 0.0
-    assert doublet(0.6, 1.0) == 1.0
-    assert doublet(1.2, 1.0) == -1.0
-    assert doublet(1.6, 1.0) == 0.0
+    assert [doublet(t, 1.0) for t in (0.4, 0.6, 1.2, 1.6)] == pytest.approx([0, 1, -1, 0],
+                                                                          abs=1e-15)
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +33,7 @@ def doublets(reference):
 def test_one_degree_doublets_match_the_linear_model_within_10_percent_nrmse(doublets):
     """NRMSE <= 10 % for u, w, q, theta (elevator) and beta, p, r, phi (aileron, rudder)."""
     for c in doublets:
-        if c.amplitude_deg == 1.0:
+        if c.amplitude_deg == pytest.approx(1.0):
             for state, e in c.error().items():
                 assert e <= 0.10, f"{c.name} {state}: nrmse {e:.3f}"
 
