@@ -2,14 +2,14 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 
-.PHONY: setup run test lint bench aircraft clean
+.PHONY: setup run test lint bench aircraft clean constraints
 
 $(PY):
 	python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 
 setup: $(PY)
-	$(PY) -m pip install -q -e ".[test]"
+	$(PY) -m pip install -q -c constraints.txt -e ".[test]"
 
 run: setup
 	$(VENV)/bin/jsbcub main --out out/main
@@ -23,6 +23,16 @@ bench: setup
 
 aircraft: setup
 	$(VENV)/bin/jsbcub build-aircraft
+
+# Refresh the tested versions: resolve pyproject's ranges afresh in a throw-away venv (no
+# constraints), pin everything it installed. Then run `make test` before committing.
+constraints:
+	set -e; tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; python3 -m venv "$$tmp/venv"; \
+	"$$tmp/venv/bin/python" -m pip install -q --upgrade pip; \
+	"$$tmp/venv/bin/python" -m pip install -q -e ".[test]"; \
+	{ echo "# Tested versions; regenerate with \`make constraints\` (see README)."; \
+	  "$$tmp/venv/bin/python" -m pip freeze --exclude-editable; } > "$$tmp/c.txt"; \
+	mv "$$tmp/c.txt" constraints.txt
 
 clean:
 	rm -rf out .pytest_cache .ruff_cache
