@@ -1,0 +1,462 @@
+"""`jsbcub reproduce`: regenerate every committed artifact from the source tree and diff it.
+
+Each :class:`Target` names the command that makes some committed files (the same command a
+user runs, with its output sent to a staging folder) and the committed files it makes. A
+check runs the target into ``<out>/<target>/`` and compares what it wrote with what is
+committed:
+
+* JSON: structure and values; the volatile part of the ``provenance`` object (date, git
+  commit, versions, command line, wall times) is ignored, everything else must agree. Floats
+  agree when ``|a - b| <= rtol * max(|a|, |b|)``; the default ``rtol = 0`` asks for the same
+  bits (the runs are deterministic on one machine and pinned versions).
+* NPZ: the same arrays, bit for bit unless ``rtol`` is given.
+* Text (Markdown, XML, CSV) and PNG: the same bytes.
+
+``--install`` replaces the committed files by the regenerated ones, target by target in
+dependency order, so that a target that reads an upstream artifact (the GA reads the
+classical gains, the comparison reads the tuned controllers) sees the regenerated one.
+Nothing is written outside ``--out`` unless ``--install`` is given. Reproduction needs the
+source tree (the scripts and the committed files), not an installed wheel.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+__all__ = ["Target", "TARGETS", "Difference", "compare_files", "run_target",
+           "add_reproduce_parser", "cmd_reproduce", "VOLATILE_PROVENANCE_KEYS",
+           "repo_root"]
+
+# Keys of a `provenance` object that say when, where and by whom a file was made: they
+# change on every run and are not compared. Everything else in provenance (seeds, budgets,
+# the GA configuration, training results) is part of the artifact.
+VOLATILE_PROVENANCE_KEYS = frozenset({
+    "date", "created", "created_utc", "git", "git_commit", "git_dirty", "dirty", "versions",
+    "command", "command_line", "argv", "cwd", "host", "python", "jsbcub", "jsbsim", "numpy",
+    "scipy", "control", "scikit-fuzzy", "matplotlib", "wall_s", "wall_s_this_session",
+    "run_dir", "workers", "backend", "platform",
+})
+
+
+def repo_root() -> Path:
+    """The source checkout this package runs from (the folder with pyproject.toml and
+    scripts/); a clear error if jsbcub is installed from a wheel."""
+    here = Path(__file__).resolve()
+    for parent in here.parents:
+        if (parent / "pyproject.toml").is_file() and (parent / "scripts").is_dir() \
+                and (parent / "src" / "jsbcub").is_dir():
+            return parent
+    from .errors import InputError
+    raise InputError("jsbcub reproduce: needs the source tree (pyproject.toml, scripts/, "
+                     "the committed artifacts); clone the repository and install it with "
+                     "`pip install -e .`")
+
+
+@dataclass(frozen=True)
+class Target:
+    """One regeneration step: `argv` (``{py}`` the interpreter, ``{out}`` the staging
+    folder) writes `outputs`, a map from the staged path (relative to ``{out}``) to the
+    committed path (relative to the repository root)."""
+
+    name: str
+    argv: tuple[str, ...]
+    outputs: dict[str, str]
+    what: str
+    ci: bool = True
+    depends: tuple[str, ...] = ()
+    # a Python-level check instead of a command (same contract: write into `out`)
+    func: Callable[[Path], None] | None = field(default=None, compare=False)
+
+
+def _tuned_costs(out: Path) -> None:
+    """Re-fly every committed tuned controller on JSBSim: the GA's objective at its genes
+    (`best_cost`) and the verification the record reports (`verified_nonlinear`)."""
+    import numpy as np
+
+    from .io import write_json
+    from .tuning import AXES, CONTROLLER_KINDS, AxisCost, evaluate_controller, load_tuned
+    for axis in AXES:
+        for kind in CONTROLLER_KINDS:
+            got = load_tuned(axis, kind)
+            if got is None:
+                continue
+            spec, rec = got
+            cost = AxisCost(axis, kind, rec["provenance"].get("objective", "itae"),
+                            k1=spec.k1, k2=spec.k2)
+            write_json(out / f"{axis}_{kind.replace('-', '_')}.json",
+                       {"loop": axis, "kind": kind,
+                        "best_cost": cost(np.array([spec.kp, spec.ki, spec.kd])),
+                        "verified_nonlinear": evaluate_controller(axis, spec)})
+
+
+def _tuned_costs_outputs() -> dict[str, str]:
+    # compared against a view of the committed records (see _committed_view)
+    return {f"{a}_{k}.json": f"controllers/tuned/{a}_{k}.json"
+            for a in ("pitch", "roll", "yaw") for k in ("pid", "fuzzy_pid")}
+
+
+def _tune(axis: str, kind: str) -> Target:
+    k = kind.replace("-", "_")
+    return Target(
+        f"tune_{axis}_{k}",
+        ("{py}", "-m", "jsbcub", "tune", axis, "--controller", kind, "--seed", "1",
+         "--pop", "80", "--gens", "220", "--workers", "2", "--quiet", "--out",
+         "{out}"),
+        {f"{axis}_{k}.json": f"controllers/tuned/{axis}_{k}.json"},
+        f"GA-tune the {axis} {kind} (80 x 220, seed 1, 2 workers)", ci=False,
+        depends=("classical", "axis_classic"))
+
+
+def _anfis(name: str) -> Target:
+    return Target(
+        f"anfis_{name}",
+        ("{py}", "-m", "jsbcub", "anfis", "train", name, "--epochs", "30", "--seed", "1",
+         "--record", "--out", "{out}"),
+        {f"{name}.json": f"controllers/anfis/{name}.json",
+         f"data/{name}.npz": f"controllers/anfis/data/{name}.npz",
+         f"data/{name}.json": f"controllers/anfis/data/{name}.json"},
+        f"record the {name} ANFIS dataset from the classical teacher and train it",
+        depends=("classical",))
+
+
+TARGETS: tuple[Target, ...] = (
+    Target("aircraft", ("{py}", "-m", "jsbcub", "build-aircraft", "--out", "{out}"),
+           {"j3cub.xml": "aircraft/j3cub/j3cub.xml", "README.md": "aircraft/j3cub/README.md"},
+           "render the JSBSim aircraft and its coefficient table from coefficients.toml"),
+    Target("classical", ("{py}", "scripts/design_classical.py", "--out",
+                         "{out}/classical.json", "--plots", "{out}/plots"),
+           {"classical.json": "controllers/classical.json"},
+           "design the chapter-5 classical loops on the linear model", depends=("aircraft",)),
+    Target("axis_classic", ("{py}", "scripts/design_axis_pid.py", "--out",
+                            "{out}/axis_classic.json"),
+           {"axis_classic.json": "controllers/axis_classic.json"},
+           "design our classic roll and yaw PIDs of the comparison", depends=("aircraft",)),
+    Target("pitch_schedule", ("{py}", "scripts/design_schedule.py", "--out",
+                              "{out}/pitch_schedule.json"),
+           {"pitch_schedule.json": "controllers/pitch_schedule.json"},
+           "design the pitch PID / airspeed PI gain schedule over the envelope",
+           depends=("classical",)),
+    Target("tuned_costs", (), _tuned_costs_outputs(),
+           "re-fly the committed GA-tuned controllers: their reported costs",
+           depends=("classical", "axis_classic"), func=_tuned_costs),
+    *(_tune(a, k) for a in ("pitch", "roll", "yaw") for k in ("pid", "fuzzy-pid")),
+    *(_anfis(n) for n in ("pitch", "lateral_bank_sideslip", "lateral_yaw_rudder",
+                          "lateral_roll_sideslip")),
+    Target("comparison", ("{py}", "scripts/compare_all.py", "--out", "{out}"),
+           {"comparison.json": "controllers/tuned/comparison.json",
+            "comparison.md": "controllers/tuned/comparison.md"},
+           "the chapter-6 comparison tables, calm and turbulent, with the ANFIS rows",
+           depends=("tuned_costs", "anfis_pitch", "anfis_lateral_bank_sideslip",
+                    "anfis_lateral_roll_sideslip")),
+    Target("ga_vs_de", ("{py}", "scripts/ga_vs_de.py", "--out", "{out}"),
+           {"pitch_pid_gaot.json": "controllers/tuned/ga_vs_de/pitch_pid_gaot.json",
+            "pitch_pid_gaot.png": "controllers/tuned/ga_vs_de/pitch_pid_gaot.png"},
+           "GA against differential evolution at the GA's budget on the pitch loop",
+           ci=False, depends=("classical",)),
+)
+
+
+def get_target(name: str) -> Target:
+    for t in TARGETS:
+        if t.name == name:
+            return t
+    from .errors import InputError
+    raise InputError(f"reproduce: unknown target {name!r}; valid: "
+                     f"{', '.join(t.name for t in TARGETS)}")
+
+
+# -- comparison -----------------------------------------------------------------------------
+
+@dataclass
+class Difference:
+    """One way a regenerated file differs from the committed one."""
+
+    path: str
+    where: str
+    committed: str
+    regenerated: str
+
+    def __str__(self) -> str:
+        return (f"{self.path}: {self.where}: committed {self.committed}, regenerated "
+                f"{self.regenerated}")
+
+
+def _short(v: Any) -> str:
+    s = json.dumps(v) if not isinstance(v, str) else repr(v)
+    return s if len(s) <= 60 else s[:57] + "..."
+
+
+def _close(a: float, b: float, rtol: float) -> bool:
+    if a == b:
+        return True
+    if math.isnan(a) and math.isnan(b):
+        return True
+    return rtol > 0 and abs(a - b) <= rtol * max(abs(a), abs(b))
+
+
+def _walk(path: str, where: str, a: Any, b: Any, rtol: float, out: list[Difference],
+          in_provenance: bool = False) -> None:
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in sorted(set(a) | set(b), key=str):
+            if in_provenance and k in VOLATILE_PROVENANCE_KEYS:
+                continue
+            if k not in a or k not in b:
+                out.append(Difference(path, f"{where}/{k}", "absent" if k not in a else "present",
+                                      "absent" if k not in b else "present"))
+                continue
+            _walk(path, f"{where}/{k}", a[k], b[k], rtol, out,
+                  in_provenance or k == "provenance")
+        return
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            out.append(Difference(path, f"{where} (length)", str(len(a)), str(len(b))))
+            return
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            _walk(path, f"{where}[{i}]", x, y, rtol, out, in_provenance)
+        return
+    num = (int, float)
+    if isinstance(a, num) and isinstance(b, num) and not isinstance(a, bool) \
+            and not isinstance(b, bool):
+        if not _close(float(a), float(b), rtol):
+            out.append(Difference(path, where or "/", _short(a), _short(b)))
+        return
+    if a != b:
+        out.append(Difference(path, where or "/", _short(a), _short(b)))
+
+
+def compare_files(committed: Path, regenerated: Path, label: str, rtol: float = 0.0
+                  ) -> list[Difference]:
+    """The differences between a committed artifact and its regenerated twin."""
+    if not regenerated.is_file():
+        return [Difference(label, "file", "present", "not written")]
+    if not committed.is_file():
+        return [Difference(label, "file", "absent", "present")]
+    suffix = committed.suffix.lower()
+    diffs: list[Difference] = []
+    if suffix == ".json":
+        _walk(label, "", json.loads(committed.read_text()), json.loads(regenerated.read_text()),
+              rtol, diffs)
+    elif suffix == ".npz":
+        import numpy as np
+        with np.load(committed, allow_pickle=False) as za, \
+                np.load(regenerated, allow_pickle=False) as zb:
+            for k in sorted(set(za.files) | set(zb.files)):
+                if k not in za.files or k not in zb.files:
+                    diffs.append(Difference(label, k, "present" if k in za.files else
+                                            "absent", "present" if k in zb.files else "absent"))
+                    continue
+                x, y = za[k], zb[k]
+                if x.shape != y.shape or x.dtype != y.dtype:
+                    diffs.append(Difference(label, f"{k} (shape)", f"{x.dtype}{x.shape}",
+                                            f"{y.dtype}{y.shape}"))
+                elif x.dtype.kind == "f":
+                    same = np.array_equal(x, y, equal_nan=True) if rtol == 0 else \
+                        np.allclose(x, y, rtol=rtol, atol=0.0, equal_nan=True)
+                    if not same:
+                        d = float(np.nanmax(np.abs(x - y)))
+                        diffs.append(Difference(label, k, "array", f"max |diff| {d:.3g}"))
+                elif not np.array_equal(x, y):
+                    diffs.append(Difference(label, k, "array", "other values"))
+    else:
+        ba, bb = committed.read_bytes(), regenerated.read_bytes()
+        if ba != bb:
+            if suffix == ".png":
+                diffs.append(Difference(label, "bytes", f"{len(ba)} B", f"{len(bb)} B"))
+            else:
+                la, lb = ba.decode(errors="replace").splitlines(), \
+                    bb.decode(errors="replace").splitlines()
+                for i in range(max(len(la), len(lb))):
+                    x = la[i] if i < len(la) else "<end>"
+                    y = lb[i] if i < len(lb) else "<end>"
+                    if x != y:
+                        diffs.append(Difference(label, f"line {i + 1}", _short(x), _short(y)))
+                        break
+    return diffs
+
+
+def _committed_view(target: Target, committed: Path, staged: Path) -> Path:
+    """tuned_costs compares its re-flown verification with the fields of the committed
+    record it corresponds to; write that view next to the staged file."""
+    if target.name != "tuned_costs":
+        return committed
+    rec = json.loads(committed.read_text())
+    kind = rec["controller"]["kind"]
+    view = {"loop": rec["loop"], "kind": kind, "best_cost": rec["best_cost"],
+            "verified_nonlinear": rec.get("verified_nonlinear")}
+    p = staged.with_name(staged.stem + ".committed.json")
+    p.write_text(json.dumps(view, indent=2) + "\n")
+    return p
+
+
+# -- running --------------------------------------------------------------------------------
+
+@dataclass
+class TargetResult:
+    target: str
+    ok: bool
+    wall_s: float
+    differences: list[Difference]
+    error: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"target": self.target, "ok": self.ok, "wall_s": self.wall_s,
+                "error": self.error, "differences": [vars(d) for d in self.differences]}
+
+
+def run_target(target: Target, stage: Path, root: Path, rtol: float = 0.0,
+               log: Any = None) -> TargetResult:
+    """Run one target into `stage` (emptied first) and compare its outputs."""
+    if stage.exists():
+        shutil.rmtree(stage)
+    stage.mkdir(parents=True)
+    t0 = time.perf_counter()
+    if target.func is not None:
+        try:
+            target.func(stage)
+        except Exception as e:       # noqa: BLE001 - reported per target, the run goes on
+            return TargetResult(target.name, False, time.perf_counter() - t0, [],
+                                f"{type(e).__name__}: {e}")
+    else:
+        argv = [a.replace("{py}", sys.executable).replace("{out}", str(stage))
+                for a in target.argv]
+        env = dict(os.environ, PYTHONHASHSEED="0", MPLBACKEND="Agg")
+        with open(stage / "log.txt", "w") as fh:
+            r = subprocess.run(argv, cwd=root, stdout=fh, stderr=subprocess.STDOUT, env=env,
+                               stdin=subprocess.DEVNULL, check=False)
+        if r.returncode != 0:
+            tail = (stage / "log.txt").read_text().strip().splitlines()[-1:] or [""]
+            return TargetResult(target.name, False, time.perf_counter() - t0, [],
+                                f"exit {r.returncode}: {tail[0]}")
+    wall = time.perf_counter() - t0
+    diffs: list[Difference] = []
+    for staged, committed in target.outputs.items():
+        c = _committed_view(target, root / committed, stage / staged) \
+            if (root / committed).is_file() else root / committed
+        diffs += compare_files(c, stage / staged, committed, rtol)
+    return TargetResult(target.name, not diffs, wall, diffs)
+
+
+def install_target(target: Target, stage: Path, root: Path) -> list[str]:
+    """Copy a target's regenerated files over the committed ones (atomically each)."""
+    from .io import atomic_write
+    done = []
+    for staged, committed in target.outputs.items():
+        if target.name == "tuned_costs":
+            continue                     # a check only: the records come from the GA runs
+        data = (stage / staged).read_bytes()
+        atomic_write(root / committed, lambda fh, d=data: fh.write(d), binary=True)
+        done.append(committed)
+    return done
+
+
+def _order(targets: Sequence[Target]) -> list[Target]:
+    names = {t.name for t in targets}
+    done: list[Target] = []
+    seen: set[str] = set()
+
+    def visit(t: Target) -> None:
+        if t.name in seen:
+            return
+        seen.add(t.name)
+        for d in t.depends:
+            if d in names:
+                visit(get_target(d))
+        done.append(t)
+    for t in targets:
+        visit(t)
+    return done
+
+
+def add_reproduce_parser(sub: Any) -> None:
+    """Register `jsbcub reproduce` on the subcommand parser."""
+    p = sub.add_parser("reproduce", help="regenerate the committed artifacts and diff them",
+                       description=__doc__.splitlines()[0])
+    p.add_argument("targets", nargs="*", metavar="TARGET",
+                   help="targets to run (default: all; see --list)")
+    p.add_argument("--check", action="store_true",
+                   help="exit 1 if any regenerated file differs from the committed one")
+    p.add_argument("--ci", action="store_true",
+                   help="only the targets that fit CI's time (see --list)")
+    p.add_argument("--install", action="store_true",
+                   help="replace the committed files by the regenerated ones, in dependency "
+                        "order")
+    p.add_argument("--list", action="store_true", help="list the targets and exit")
+    p.add_argument("--rtol", type=float, default=0.0,
+                   help="relative tolerance on floats (default 0: the same bits)")
+    p.add_argument("--out", default="runs/reproduce",
+                   help="staging folder (one subfolder per target; default runs/reproduce)")
+    p.add_argument("--json", action="store_true", help="print the results as JSON")
+    p.set_defaults(func=cmd_reproduce)
+
+
+def _runtimes(root: Path) -> dict[str, float]:
+    p = root / "docs" / "reproduce-runtimes.json"
+    try:
+        return {k: float(v) for k, v in json.loads(p.read_text())["wall_s"].items()}
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    """Regenerate, compare, optionally install; exit 1 on differences with --check."""
+    from .errors import InputError
+    root = repo_root()
+    if not (math.isfinite(args.rtol) and 0.0 <= args.rtol < 1.0):
+        raise InputError(f"--rtol {args.rtol}: valid: a number in [0, 1)")
+    if args.list:
+        times = _runtimes(root)
+        for t in TARGETS:
+            rt = f"{times[t.name]:7.0f} s" if t.name in times else "      ? s"
+            print(f"{t.name:<30}{'ci ' if t.ci else '   '}{rt}  {t.what}")
+        return 0
+    chosen = [get_target(n) for n in args.targets] if args.targets else list(TARGETS)
+    if args.ci:
+        chosen = [t for t in chosen if t.ci]
+    out = Path(args.out)
+    if not out.is_absolute():
+        out = Path.cwd() / out
+    results = []
+    for t in _order(chosen):
+        if not args.json:
+            print(f"{t.name:<30}", end="", flush=True)
+        r = run_target(t, out / t.name, root, args.rtol)
+        results.append(r)
+        if args.install and r.error is None:
+            install_target(t, out / t.name, root)
+        if not args.json:
+            state = "same" if r.ok else ("FAILED " + (r.error or "") if r.error else
+                                         f"DIFFERS ({len(r.differences)})")
+            print(f"{state:<14}{r.wall_s:8.1f} s" + (" installed" if args.install and
+                                                    r.error is None else ""))
+            for d in r.differences[:8]:
+                print(f"    {d}")
+            if len(r.differences) > 8:
+                print(f"    ... {len(r.differences) - 8} more")
+    if args.install:
+        times = _runtimes(root)
+        times.update({r.target: round(r.wall_s, 1) for r in results if r.error is None})
+        from .io import write_json
+        write_json(root / "docs" / "reproduce-runtimes.json",
+                   {"about": "wall time of each `jsbcub reproduce` target when it was last "
+                             "installed (2 cores)", "wall_s": dict(sorted(times.items()))})
+    bad = [r for r in results if not r.ok]
+    if args.json:
+        print(json.dumps({"results": [r.to_dict() for r in results],
+                          "ok": not bad}, indent=2))
+    else:
+        print(f"{len(results) - len(bad)} of {len(results)} targets reproduce"
+              + ("" if not bad else ": " + ", ".join(r.target for r in bad)))
+    if any(r.error for r in results):
+        return 1
+    return 1 if (args.check and bad and not args.install) else 0
