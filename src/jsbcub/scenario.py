@@ -21,9 +21,7 @@ plus the sum of the commands on it. All SI units and radians.
 
 from __future__ import annotations
 
-import json
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -45,6 +43,7 @@ from .autopilot import (
     SideslipHold,
     YawDamper,
 )
+from .errors import InputError
 
 __all__ = ["Scenario", "ScenarioError", "load_scenario", "Command", "build_autopilot",
            "load_gains", "CONTROLLERS_DIR", "SIGNALS", "run_scenario"]
@@ -60,24 +59,11 @@ COMMAND_TYPES = {"constant": {"value"}, "step": {"at_s", "value"},
                  "ramp": {"start_s", "end_s", "value"},
                  "doublet": {"start_s", "half_period_s", "value"},
                  "waypoints": {"times_s", "values"}}
-TOP_KEYS = {"name", "description", "duration_s", "seed", "trim", "initial", "controller",
-            "environment", "command", "outputs"}
-TRIM_KEYS = {"airspeed_mps", "altitude_m"}
-INITIAL_KEYS = {"altitude_m", "airspeed_mps", "theta_rad", "phi_rad", "psi_rad", "beta_rad",
-                "eigenvector", "amplitude"}
-CONTROLLER_KEYS = {"gains", "loops"}
-OUTPUT_KEYS = {"track", "decay", "plots", "model_following", "airspeed_step_cost"}
+"""Parameters of each command type (the schema, jsbcub.schema.ScenarioFile, checks them)."""
 
 
-class ScenarioError(ValueError):
-    """An invalid scenario file: names the bad key or value and what is allowed."""
-
-
-def _check_keys(where: str, d: dict, allowed: set[str]) -> None:
-    bad = set(d) - allowed
-    if bad:
-        raise ScenarioError(f"{where}: unknown key {', '.join(sorted(bad))!s}; allowed: "
-                            f"{', '.join(sorted(allowed))}")
+class ScenarioError(InputError):
+    """An invalid scenario file: names the file, the key path and what is valid (exit 2)."""
 
 
 @dataclass
@@ -125,87 +111,43 @@ class Scenario:
 
 
 def load_scenario(path: Path | str) -> Scenario:
-    """Read and validate a scenario TOML file."""
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"scenario file not found: {path}")
+    """Read and validate a scenario TOML file (ScenarioError naming the file and key)."""
+    from .schema import read_toml
     try:
-        d = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as e:
-        raise ScenarioError(f"{path}: not valid TOML: {e}") from None
+        d = read_toml(path, "scenario TOML file")
+    except InputError as e:
+        raise ScenarioError(str(e)) from None
     return parse_scenario(d, str(path))
 
 
 def parse_scenario(d: dict, source: str = "<dict>") -> Scenario:
-    """Validate a scenario given as a plain dict (the parsed TOML)."""
-    _check_keys(source, d, TOP_KEYS)
-    for k in ("name", "duration_s"):
-        if k not in d:
-            raise ScenarioError(f"{source}: missing required key {k!r}")
-    dur = d["duration_s"]
-    if not isinstance(dur, int | float) or not math.isfinite(dur) or dur <= 0:
-        raise ScenarioError(f"{source}: duration_s = {dur!r} must be a positive number")
-    trim = d.get("trim", {})
-    _check_keys(f"{source} [trim]", trim, TRIM_KEYS)
-    init = d.get("initial", {})
-    _check_keys(f"{source} [initial]", init, INITIAL_KEYS)
-    if "eigenvector" in init and init["eigenvector"] not in ("dutch_roll",):
-        raise ScenarioError(f"{source} [initial]: eigenvector = {init['eigenvector']!r}; "
-                            f"allowed: dutch_roll")
-    ctl = d.get("controller", {})
-    _check_keys(f"{source} [controller]", ctl, CONTROLLER_KEYS)
-    loops = list(ctl.get("loops", []))
-    for name in loops:
-        if name not in LOOP_BUILDERS and not _anfis_name(name):
-            raise ScenarioError(f"{source} [controller]: unknown loop {name!r}; allowed: "
-                                f"{', '.join(LOOP_BUILDERS)}, or anfis:<name> (a trained "
-                                f"ANFIS controller in controllers/anfis/)")
-    gains = ctl.get("gains", "classical")
-    if gains not in ("classical", "thesis"):
-        raise ScenarioError(f"{source} [controller]: gains = {gains!r}; allowed: classical, "
-                            f"thesis")
-    cmds = []
-    for i, c in enumerate(d.get("command", [])):
-        where = f"{source} [[command]] #{i + 1}"
-        if "signal" not in c or "type" not in c:
-            raise ScenarioError(f"{where}: needs 'signal' and 'type'")
-        if c["signal"] not in SIGNALS:
-            raise ScenarioError(f"{where}: signal = {c['signal']!r}; allowed: "
-                                f"{', '.join(SIGNALS)}")
-        if c["type"] not in COMMAND_TYPES:
-            raise ScenarioError(f"{where}: type = {c['type']!r}; allowed: "
-                                f"{', '.join(COMMAND_TYPES)}")
-        need = COMMAND_TYPES[c["type"]]
-        params = {k: v for k, v in c.items() if k not in ("signal", "type")}
-        _check_keys(where, params, need)
-        missing = need - set(params)
-        if missing:
-            raise ScenarioError(f"{where}: missing {', '.join(sorted(missing))} for a "
-                                f"{c['type']} command")
-        if c["type"] == "ramp" and not params["end_s"] > params["start_s"]:
-            raise ScenarioError(f"{where}: ramp end_s must be after start_s")
-        cmds.append(Command(c["signal"], c["type"], params))
-    out = d.get("outputs", {})
-    _check_keys(f"{source} [outputs]", out, OUTPUT_KEYS)
-    for s in out.get("track", []):
-        if s not in SIGNALS:
-            raise ScenarioError(f"{source} [outputs]: track signal {s!r}; allowed: "
-                                f"{', '.join(SIGNALS)}")
-    env = d.get("environment", {})
+    """Validate a scenario given as a plain dict (the parsed TOML) against the declared
+    schema (:class:`jsbcub.schema.ScenarioFile`: keys, types, physical ranges, finite
+    numbers, a file-name-like `name`), then the environment's own cross-checks."""
+    from .schema import ScenarioFile, validate
+    try:
+        m = validate(ScenarioFile, d, source)
+    except InputError as e:
+        raise ScenarioError(str(e)) from None
+    env = dict(d.get("environment") or {})     # as written: the schema checked every key
     if env:
         from .environment import Environment
         try:
             Environment.from_dict(env)
-        except ValueError as e:
-            raise ScenarioError(f"{source} [environment]: {e}") from None
-    return Scenario(name=str(d["name"]), duration_s=float(dur), seed=int(d.get("seed", 1)),
-                    airspeed_mps=float(trim.get("airspeed_mps", 15.0)),
-                    altitude_m=float(trim.get("altitude_m", 150.0)), loops=loops,
-                    gains=gains, commands=cmds, initial=dict(init), environment=dict(env),
-                    track=list(out.get("track", [])), decay=list(out.get("decay", [])),
-                    model_following=bool(out.get("model_following", False)),
-                    airspeed_step_cost=bool(out.get("airspeed_step_cost", False)),
-                    description=str(d.get("description", "")), source=source)
+        except (TypeError, ValueError) as e:
+            raise ScenarioError(f"{source}: environment: {e}; valid: see "
+                                f"jsbcub.environment.Environment.from_dict") from None
+    cmds = [Command(c.signal, c.type, c.model_dump(exclude={"signal", "type"}))
+            for c in m.command]
+    return Scenario(name=m.name, duration_s=float(m.duration_s), seed=m.seed,
+                    airspeed_mps=float(m.trim.airspeed_mps),
+                    altitude_m=float(m.trim.altitude_m), loops=list(m.controller.loops),
+                    gains=m.controller.gains, commands=cmds,
+                    initial=m.initial.model_dump(exclude_unset=True),
+                    environment=env, track=list(m.outputs.track),
+                    decay=list(m.outputs.decay), model_following=m.outputs.model_following,
+                    airspeed_step_cost=m.outputs.airspeed_step_cost,
+                    description=m.description, source=source)
 
 
 # -- controllers from gain files ------------------------------------------------------------
@@ -216,8 +158,9 @@ def load_gains(name: str) -> dict[str, dict[str, float]]:
     if not path.is_file():
         raise FileNotFoundError(f"gain file not found: {path} (run scripts/design_classical.py"
                                 f" for classical.json)")
-    doc = json.loads(path.read_text())
-    gains = {k: v["gains"] for k, v in doc["loops"].items()}
+    from .schema import GainFile, read_json, validate
+    doc = validate(GainFile, read_json(path, "gain file"), path)
+    gains = {k: dict(v.gains) for k, v in doc.loops.items()}
     if name != "classical":          # loops the source does not give: ours
         gains = load_gains("classical") | gains
     return gains
@@ -234,7 +177,9 @@ def _schedule_points() -> list[dict]:
     if not path.is_file():
         raise FileNotFoundError(f"gain schedule not found: {path} (run "
                                 f"scripts/design_schedule.py)")
-    return json.loads(path.read_text())["points"]
+    from .schema import ScheduleFile, read_json, validate
+    validate(ScheduleFile, doc := read_json(path, "gain schedule"), path)
+    return doc["points"]
 
 
 def _scheduled_pitch(g: dict, tr) -> Loop:

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from .airframe import AIRCRAFT_DIR
+from .errors import DivergenceError
 from .state import INPUT_NAMES, STATE_NAMES
 
 __all__ = ["Simulator", "SimulationDiverged", "UnknownPropertyError", "FT", "LBF",
@@ -61,13 +62,13 @@ class UnknownPropertyError(KeyError):
     """A JSBSim property name that the loaded model does not define."""
 
 
-class SimulationDiverged(RuntimeError):  # noqa: N818 (reads as an event, like TrimError)
-    """The state became non-finite; carries the time and the offending states."""
+class SimulationDiverged(DivergenceError):  # noqa: N818 (reads as an event, like TrimError)
+    """The state became non-finite; carries the time and the offending states (a
+    jsbcub.errors.DivergenceError: exit code 3 from the command line)."""
 
     def __init__(self, time_s: float, bad_states: Sequence[str]) -> None:
         super().__init__(f"simulation diverged at t = {time_s:.4f} s: non-finite "
-                         f"{', '.join(bad_states)}")
-        self.time_s = time_s
+                         f"{', '.join(bad_states)}", time_s, tuple(bad_states))
         self.bad_states = tuple(bad_states)
 
 
