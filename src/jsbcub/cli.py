@@ -282,12 +282,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return args.func(args)
     except TrimError as e:
-        print(f"jsbcub: trim failed: {e}", file=sys.stderr)
-        return 2
-    except (FileNotFoundError, KeyError, ValueError) as e:
-        print(f"jsbcub: {e}", file=sys.stderr)
-        return 2
+        return fail(f"trim failed: {e}")
+    except DivergenceError as e:
+        return fail(e, EXIT_DIVERGED)
+    except ValueError as e:              # every InputError, and the library's checks
+        return fail(e)
+    except KeyError as e:
+        return fail(e.args[0] if e.args else e)
+    except OSError as e:                 # missing/unreadable inputs, unwritable outputs
+        return fail(describe_os_error(e))
+    except (MemoryError, RecursionError, OverflowError) as e:
+        # sizes are bounded before work starts (jsbcub.schema.LIMITS); this is the net
+        return fail(f"input too large to process ({type(e).__name__}: {e}); valid: the "
+                    f"limits in jsbcub.schema.LIMITS")
 
 
 if __name__ == "__main__":
     sys.exit(main())
+    """Run one command; exit codes (jsbcub.errors): 0 done, 1 a check found differences,
+    2 bad input or an output path that cannot be written (one line on stderr), 3 a flight
+    that diverged. No traceback for either."""
+    from .errors import EXIT_DIVERGED, EXIT_INPUT, DivergenceError, describe_os_error, one_line

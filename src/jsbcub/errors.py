@@ -16,7 +16,8 @@ that cannot be written), 3 a diverged flight.
 
 from __future__ import annotations
 
-__all__ = ["InputError", "DivergenceError", "EXIT_INPUT", "EXIT_DIVERGED", "one_line"]
+__all__ = ["InputError", "DivergenceError", "EXIT_INPUT", "EXIT_DIVERGED", "one_line",
+           "describe_os_error"]
 
 EXIT_INPUT = 2
 EXIT_DIVERGED = 3
@@ -45,3 +46,20 @@ class DivergenceError(RuntimeError):
         super().__init__(one_line(message))
         self.time_s = time_s
         self.states = tuple(states)
+
+
+_OS_VALID = {FileNotFoundError: "an existing path", PermissionError: "a path this user may "
+             "read or write", NotADirectoryError: "a folder there (a file is in the way)",
+             IsADirectoryError: "a file path, not a folder", FileExistsError: "a path not "
+             "already taken"}
+
+
+def describe_os_error(e: OSError) -> str:
+    """One line for an OS error of an input or output path: the path, what went wrong,
+    what would be valid."""
+    if e.filename is None:
+        return one_line(e)
+    what = e.strerror or type(e).__name__
+    where = f"{e.filename}" + (f" -> {e.filename2}" if e.filename2 else "")
+    valid = next((v for t, v in _OS_VALID.items() if isinstance(e, t)), "a usable path")
+    return f"{where}: {what.lower() if what[:1].isupper() else what}; valid: {valid}"

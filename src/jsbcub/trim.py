@@ -23,6 +23,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from scipy.optimize import least_squares
 
+from .errors import InputError
 from .sim import Simulator
 
 __all__ = ["TrimError", "TrimResult", "trim", "trim_state"]
@@ -35,8 +36,9 @@ LINEAR_TOL = 1e-3      # m/s^2
 ANGULAR_TOL = 1e-3     # rad/s^2
 
 
-class TrimError(RuntimeError):
-    """No trim exists (or none was found) for the requested condition; says why."""
+class TrimError(InputError, RuntimeError):
+    """No trim exists (or none was found) for the requested condition; says why. An
+    InputError (exit 2): the requested trim point is the input at fault."""
 
 
 @dataclass
