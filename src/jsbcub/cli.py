@@ -277,8 +277,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run one command; exit codes (jsbcub.errors): 0 done, 1 a check found differences,
+    2 bad input or an output path that cannot be written (one line on stderr), 3 a flight
+    that diverged. No traceback for either."""
+    from .errors import EXIT_DIVERGED, EXIT_INPUT, DivergenceError, describe_os_error, one_line
     args = build_parser().parse_args(argv)
     from .trim import TrimError
+
+    def fail(msg: object, code: int = EXIT_INPUT) -> int:
+        print(f"jsbcub: {one_line(msg)}", file=sys.stderr)
+        return code
+
     try:
         return args.func(args)
     except TrimError as e:
@@ -299,7 +308,3 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 if __name__ == "__main__":
     sys.exit(main())
-    """Run one command; exit codes (jsbcub.errors): 0 done, 1 a check found differences,
-    2 bad input or an output path that cannot be written (one line on stderr), 3 a flight
-    that diverged. No traceback for either."""
-    from .errors import EXIT_DIVERGED, EXIT_INPUT, DivergenceError, describe_os_error, one_line
