@@ -1,5 +1,5 @@
 """Calibrate the aerodynamic coefficients so that the linear modes at 15 m/s, 150 m match the
-thesis's (digest sec. 3), each coefficient bounded by its physical range.
+thesis's (docs/thesis.md#modes), each coefficient bounded by its physical range.
 
 Free coefficients: Cmalpha, Cmq (short period), CD0 (phugoid damping), Clp (roll), Cnbeta,
 Cnr (Dutch roll), Clbeta (spiral), Cm0 (trim elevator = thesis 0.0164 rad). Cmalphadot

@@ -18,7 +18,7 @@ import numpy as np
 
 __all__ = ["main"]
 
-# Thesis Table 3.2 (units of throttle and elevator unclear in the thesis, digest sec. 2).
+# Thesis Table 3.2 (units of throttle and elevator unclear in the thesis, docs/thesis.md#trim).
 THESIS_TRIM = {"alpha_rad": math.radians(0.0142), "theta_rad": 0.0, "elevator_rad": 0.0164,
                "throttle": 0.0142, "lift_n": 53.92, "drag_n": 2.688}
 
@@ -61,7 +61,7 @@ def trim_table(tr) -> str:
     out.append("residual accelerations: " + ", ".join(
         f"{k} {v:.2e}" for k, v in tr.residuals.items()))
     out.append("(thesis throttle/elevator units are unclear, its L/D of 20 optimistic: "
-               "see the digest sec. 2)")
+               "see docs/thesis.md#trim)")
     return "\n".join(out)
 
 

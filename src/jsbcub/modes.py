@@ -34,7 +34,7 @@ __all__ = ["Mode", "ModalAnalysis", "analyse_modes", "THESIS_MODES", "THESIS_EFF
 _LON_SCALE = np.array([15.0, 5.0, math.radians(60), math.radians(15)])
 _LAT_SCALE = np.array([5.0, math.radians(90), math.radians(60), math.radians(15)])
 
-# Thesis chapter 4 eigenvalues and what they imply (digest sec. 3).
+# Thesis chapter 4 eigenvalues and what they imply (docs/thesis.md#modes).
 THESIS_MODES = {
     "short_period": {"eigenvalue": complex(-14.76, 9.56), "wn_radps": 17.59, "zeta": 0.839},
     "phugoid": {"eigenvalue": complex(-0.0531, 0.7048), "wn_radps": 0.707, "zeta": 0.075},

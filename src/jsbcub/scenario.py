@@ -153,7 +153,7 @@ def parse_scenario(d: dict, source: str = "<dict>") -> Scenario:
 # -- controllers from gain files ------------------------------------------------------------
 def load_gains(name: str) -> dict[str, dict[str, float]]:
     """Gains per loop from controllers/<name>.json ("classical": designed by
-    scripts/design_classical.py; "thesis": the thesis's own, digest sec. 4-5)."""
+    scripts/design_classical.py; "thesis": the thesis's own, docs/thesis.md#classical-loops)."""
     path = CONTROLLERS_DIR / f"{name}.json"
     if not path.is_file():
         raise FileNotFoundError(f"gain file not found: {path} (run scripts/design_classical.py"

@@ -1,6 +1,6 @@
 """Single-axis loops of the thesis's chapter-6 comparison, flown on JSBSim, and their tuning.
 
-The thesis compares four controllers on three loops (digest section 5): fuzzy PID tuned by
+The thesis compares four controllers on three loops (docs/thesis.md#table-6): fuzzy PID tuned by
 GA, fuzzy PID, GA-tuned PID and classic PID, each closing one loop from an attitude error
 to one surface:
 
