@@ -5,14 +5,14 @@ from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
 
 import pytest
 
 from jsbcub.cli import main
+from jsbcub.resources import scenarios_dir
 from jsbcub.scenario import ScenarioError, load_scenario, parse_scenario, run_scenario
 
-SCEN = Path(__file__).resolve().parents[1] / "scripts" / "scenarios"
+SCEN = scenarios_dir()
 
 
 def fly(name: str, **kw) -> dict:

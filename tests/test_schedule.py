@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from jsbcub.resources import scenarios_dir
 from jsbcub.scenario import CONTROLLERS_DIR, load_gains
 from jsbcub.schedule import GainTable
 
@@ -41,7 +41,7 @@ def test_gain_table_refuses_an_incomplete_design():
         GainTable.from_points(pts)
 
 
-SCENARIOS = Path(__file__).resolve().parents[1] / "scripts" / "scenarios"
+SCENARIOS = scenarios_dir()
 
 
 def _points() -> list[dict]:

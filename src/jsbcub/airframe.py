@@ -18,6 +18,8 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+from .resources import _at_import, aircraft_dir
+
 __all__ = [
     "AIRCRAFT_DIR",
     "Coefficient",
@@ -31,7 +33,7 @@ __all__ = [
     "PARAM_PREFIX",
 ]
 
-AIRCRAFT_DIR = Path(__file__).resolve().parents[2] / "aircraft"
+AIRCRAFT_DIR = _at_import("aircraft")     # jsbcub.resources; aircraft_dir() at call time
 PARAM_PREFIX = "aero/param/"
 
 # Alpha breakpoints of the lift/drag/moment tables, deg: -10..+25 deg with stall and
@@ -76,7 +78,7 @@ class AirframeData:
 
 def load_airframe(path: Path | None = None) -> AirframeData:
     """Read the airframe TOML (default `aircraft/j3cub/coefficients.toml`)."""
-    path = path or AIRCRAFT_DIR / "j3cub" / "coefficients.toml"
+    path = path or aircraft_dir() / "j3cub" / "coefficients.toml"
     if not path.is_file():
         raise FileNotFoundError(f"airframe data file not found: {path}")
     with path.open("rb") as fh:
@@ -355,7 +357,7 @@ def update_coefficient_values(values: dict[str, float], path: Path | None = None
     import re
 
     from .io import write_text
-    path = path or AIRCRAFT_DIR / "j3cub" / "coefficients.toml"
+    path = path or aircraft_dir() / "j3cub" / "coefficients.toml"
     text = path.read_text()
     blocks = text.split("[[coefficient]]")
     done = set()

@@ -197,8 +197,9 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 def cmd_fly(args: argparse.Namespace) -> int:
     """Fly a scenario TOML: CSV log, plot and metrics JSON."""
+    from .resources import resolve_scenario
     from .scenario import load_scenario, run_scenario
-    sc = load_scenario(args.scenario)
+    sc = load_scenario(resolve_scenario(args.scenario))     # a bare name: a bundled one
     out = Path(args.out) / sc.name if args.out else None
     res = run_scenario(sc, out, turbulence=args.turbulence)
     if args.json:

@@ -53,6 +53,8 @@ from typing import Any, Literal, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .resources import _at_import, controllers_dir
+
 __all__ = [
     "CONTROLLERS_DIR",
     "CONVENTIONS",
@@ -66,7 +68,7 @@ __all__ = [
     "LookupSurface",
 ]
 
-CONTROLLERS_DIR = Path(__file__).resolve().parents[2] / "controllers"
+CONTROLLERS_DIR = _at_import("controllers")     # jsbcub.resources
 FORMAT = "jsbcub.fuzzy-pid-rules/1"
 CONVENTIONS = ("skfuzzy", "matlab")
 MATLAB_OUTPUT_SAMPLES = 101          # evalfis's default NumSamplePoints
@@ -497,9 +499,11 @@ class FuzzyPIDRules:
 
     @classmethod
     def load(cls, name: str = "fuzzy_pid_rules", convention: Convention = "skfuzzy",
-             directory: Path | str = CONTROLLERS_DIR) -> FuzzyPIDRules:
-        """The rule base `directory/<name>.json` (by default the thesis's, Table 6.3)."""
-        return cls.from_json(Path(directory) / f"{name}.json", convention)
+             directory: Path | str | None = None) -> FuzzyPIDRules:
+        """The rule base `directory/<name>.json` (by default the thesis's, Table 6.3, in
+        :func:`jsbcub.resources.controllers_dir`)."""
+        d = controllers_dir() if directory is None else Path(directory)
+        return cls.from_json(d / f"{name}.json", convention)
 
     def with_convention(self, convention: Convention) -> FuzzyPIDRules:
         return type(self)(self._data, convention)

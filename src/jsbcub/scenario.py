@@ -44,11 +44,12 @@ from .autopilot import (
     YawDamper,
 )
 from .errors import InputError
+from .resources import _at_import, controllers_dir
 
 __all__ = ["Scenario", "ScenarioError", "load_scenario", "Command", "build_autopilot",
            "load_gains", "CONTROLLERS_DIR", "SIGNALS", "run_scenario"]
 
-CONTROLLERS_DIR = Path(__file__).resolve().parents[2] / "controllers"
+CONTROLLERS_DIR = _at_import("controllers")     # jsbcub.resources; controllers_dir() at call
 AIRSPEED_STEP_WINDOW_S = 30.0
 MODERATE_W20_MPS = 30 * 0.514444    # MIL-F-8785C low-altitude "moderate": W20 = 30 kt
 SIGNALS = ("theta", "altitude", "airspeed", "heading", "phi", "beta", "gamma")
@@ -154,7 +155,7 @@ def parse_scenario(d: dict, source: str = "<dict>") -> Scenario:
 def load_gains(name: str) -> dict[str, dict[str, float]]:
     """Gains per loop from controllers/<name>.json ("classical": designed by
     scripts/design_classical.py; "thesis": the thesis's own, docs/thesis.md#classical-loops)."""
-    path = CONTROLLERS_DIR / f"{name}.json"
+    path = controllers_dir() / f"{name}.json"
     if not path.is_file():
         raise FileNotFoundError(f"gain file not found: {path} (run scripts/design_classical.py"
                                 f" for classical.json)")
@@ -173,7 +174,7 @@ def _pitch(g: dict, name: str) -> Loop:
 
 
 def _schedule_points() -> list[dict]:
-    path = CONTROLLERS_DIR / "pitch_schedule.json"
+    path = controllers_dir() / "pitch_schedule.json"
     if not path.is_file():
         raise FileNotFoundError(f"gain schedule not found: {path} (run "
                                 f"scripts/design_schedule.py)")

@@ -27,8 +27,8 @@ from typing import Any
 
 import numpy as np
 
-from .airframe import AIRCRAFT_DIR
 from .errors import DivergenceError
+from .resources import aircraft_dir
 from .state import INPUT_NAMES, STATE_NAMES
 
 __all__ = ["Simulator", "SimulationDiverged", "UnknownPropertyError", "FT", "LBF",
@@ -90,7 +90,7 @@ class Simulator:
 
         if not (0.0 < dt <= 0.02):
             raise ValueError(f"dt = {dt!r} s is outside (0, 0.02]; the default is 1/240 s")
-        root = Path(aircraft_root) if aircraft_root is not None else AIRCRAFT_DIR
+        root = Path(aircraft_root) if aircraft_root is not None else aircraft_dir()
         model_dir = root / aircraft
         xml = model_dir / f"{aircraft}.xml"
         if not xml.is_file():

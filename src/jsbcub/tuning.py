@@ -49,6 +49,7 @@ from .autopilot import Autopilot, Loop, Measurement
 from .controllers import PID
 from .controllers.fuzzy_pid import FuzzyPID
 from .metrics import step_metrics, tracking_metrics
+from .resources import _at_import, controllers_dir
 
 __all__ = ["AXES", "Axis", "AxisLoop", "ControllerSpec", "AxisCost", "AxisFlight",
            "STEP_RAD", "STEP_S", "DOUBLET_RAD", "DOUBLET_S", "axis_autopilot",
@@ -63,7 +64,7 @@ DOUBLET_RAD = math.radians(5.0)
 DOUBLET_S = 6.0
 CONTROLLER_KINDS = ("pid", "fuzzy-pid")
 DERIVATIVE_N = 50.0        # derivative filter N (rad/s) of every PID and fuzzy PID here
-TUNED_DIR = Path(__file__).resolve().parents[2] / "controllers" / "tuned"
+TUNED_DIR = _at_import("controllers", "tuned")     # jsbcub.resources
 
 
 @dataclass(frozen=True)
@@ -392,13 +393,13 @@ def classic_spec(axis: Axis) -> ControllerSpec:
     """Our classic PID for the axis (thesis sign): pitch from controllers/classical.json
     (scripts/design_classical.py), roll and yaw from controllers/axis_classic.json
     (scripts/design_axis_pid.py)."""
-    from .scenario import CONTROLLERS_DIR, load_gains
+    from .scenario import load_gains
     if axis.name == "pitch":
         g = load_gains("classical")["pitch_attitude_pid"]
         src = "controllers/classical.json pitch_attitude_pid (signs flipped to thesis sign)"
         return ControllerSpec("classic_pid", "pid", -g["kp"], -g["ki"], -g["kd"],
                               g.get("b", 1.0), source=src)
-    path = CONTROLLERS_DIR / "axis_classic.json"
+    path = controllers_dir() / "axis_classic.json"
     if not path.is_file():
         raise FileNotFoundError(f"{path} not found: run scripts/design_axis_pid.py")
     g = json.loads(path.read_text())["loops"][axis.name]["gains"]

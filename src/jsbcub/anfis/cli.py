@@ -53,7 +53,8 @@ def add_anfis_parser(subparsers: Any) -> None:
     f = sub.add_parser("fly", help="fly a trained controller and print its metrics")
     f.add_argument("name", help="controller name (see `jsbcub anfis list`)")
     g = f.add_mutually_exclusive_group()
-    g.add_argument("--scenario", default=None, help="scenario TOML file")
+    g.add_argument("--scenario", default=None,
+                   help="scenario TOML file, or the name of a bundled one (pitch_step)")
     g.add_argument("--manoeuvre", default=None, help="pitch_step, pitch_doublet, bank_step, "
                    "bank_doublet or heading_step (default: the controller's step)")
     f.add_argument("--airspeed", type=float, default=15.0, help="trim airspeed, m/s")
@@ -163,6 +164,7 @@ def substitute_loops(name: str, loops: list[str]) -> list[str]:
 
 def _scenarios(args: argparse.Namespace) -> tuple[Any, Any]:
     """(ANFIS scenario, teacher scenario) as Scenario objects."""
+    from ..resources import resolve_scenario
     from ..scenario import MODERATE_W20_MPS, load_scenario, parse_scenario
     from .control import get_spec, scenario_dict
     if not args.scenario:
@@ -170,7 +172,8 @@ def _scenarios(args: argparse.Namespace) -> tuple[Any, Any]:
               "turbulence_seed": args.turbulence_seed}
         return (parse_scenario(scenario_dict(args.name, args.manoeuvre, **kw)),
                 parse_scenario(scenario_dict(args.name, args.manoeuvre, teacher=True, **kw)))
-    sc, teacher = load_scenario(args.scenario), load_scenario(args.scenario)
+    path = resolve_scenario(args.scenario)      # a bare name: a bundled scenario
+    sc, teacher = load_scenario(path), load_scenario(path)
     tag = f"anfis:{args.name}"
     classical = list(sc.loops)
     if tag in classical:              # the teacher flies the loops the controller replaces

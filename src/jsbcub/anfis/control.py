@@ -88,6 +88,7 @@ import numpy as np
 from ..autopilot import Loop, Measurement
 from ..controllers import washout
 from ..io import write_json
+from ..resources import _at_import, controllers_dir
 from .model import ANFIS
 
 __all__ = ["ANFISController", "ControllerSpec", "Features", "FEATURES", "FEATURE_PARAMS",
@@ -97,7 +98,7 @@ __all__ = ["ANFISController", "ControllerSpec", "Features", "FEATURES", "FEATURE
            "controller_path", "get_spec", "models_dir", "train_controller",
            "scenario_dict", "SCENARIO_KINDS"]
 
-MODELS_DIR = Path(__file__).resolve().parents[3] / "controllers" / "anfis"
+MODELS_DIR = _at_import("controllers", "anfis")     # jsbcub.resources
 FORMAT_NAME = "jsbcub.anfis_controller"
 FORMAT_VERSION = 1
 G = 9.80665
@@ -270,7 +271,7 @@ def models_dir(path: Path | str) -> Iterator[Path]:
 def _models_dir(d: Path | str | None) -> Path:
     if d is not None:
         return Path(d)
-    return _dir_override[-1] if _dir_override else MODELS_DIR
+    return _dir_override[-1] if _dir_override else controllers_dir() / "anfis"
 
 
 def controller_path(name: str, directory: Path | str | None = None) -> Path:
