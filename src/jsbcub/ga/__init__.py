@@ -50,6 +50,7 @@ from .engine import (
     OperatorSpec,
     load_checkpoint,
     resume,
+    verify_checkpoint,
 )
 from .evaluators import (
     EVALUATOR_BACKENDS,
@@ -108,6 +109,7 @@ __all__ = [
     "ise",
     "itae",
     "load_checkpoint",
+    "verify_checkpoint",
     "make_evaluator",
     "mse",
     "mse_overshoot",

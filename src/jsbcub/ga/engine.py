@@ -33,10 +33,17 @@ Checkpoint (JSON, one file ``ga_checkpoint.json`` in ``checkpoint_dir``, rewritt
 after generation 0 and after every generation): format tag and version, the config, the
 generation, the evaluation count, the full generator state (``bit_generator.state``), the
 population, its costs and fitness, the history, the best individual, library versions and a
-UTC time stamp. Non-finite floats are stored as the strings "inf", "-inf", "nan"; finite
-floats use Python's round-trip repr, so a resumed run continues bit for bit. ``run()`` does
-not replace an existing checkpoint unless told to (``overwrite=True``); ``resume()`` refuses a
-checkpoint of another config. Every input error is raised before the checkpoint is touched.
+UTC time stamp, and optionally what the run optimises (``run``: e.g. the loop, controller
+kind and objective of ``jsbcub tune``), checked on resume like the config. Non-finite
+floats are stored as the strings "inf", "-inf", "nan"; finite floats use Python's round-trip
+repr, so a resumed run continues bit for bit. ``run()`` does not replace an existing
+checkpoint unless told to (``overwrite=True``); ``resume()`` refuses a checkpoint of another
+config or run, and one that does not match the declared schema
+(:class:`jsbcub.schema.CheckpointFile`). Every input error is raised before the checkpoint
+is touched: a refused resume leaves it byte-identical.
+
+Sizes are bounded (:data:`MAX_POP_SIZE`, :data:`MAX_GENERATIONS`) so that a mistyped size
+fails at once instead of exhausting memory.
 """
 
 from __future__ import annotations
@@ -53,6 +60,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
+from ..errors import InputError
 from ..io import write_json
 from .costs import cost_functions, cost_to_fitness, fitness_transforms
 from .operators import (
@@ -77,8 +85,11 @@ __all__ = [
     "OperatorSpec",
     "THESIS_BOUNDS",
     "THESIS_INIT_BOUNDS",
+    "MAX_GENERATIONS",
+    "MAX_POP_SIZE",
     "load_checkpoint",
     "resume",
+    "verify_checkpoint",
 ]
 
 CHECKPOINT_NAME = "ga_checkpoint.json"
@@ -91,10 +102,14 @@ MUTATION_NAMES = ("unifMutation", "nonUnifMutation", "multiNonUnifMutation")
 Bounds = tuple[tuple[float, float], ...]
 THESIS_BOUNDS: Bounds = ((-100.0, 100.0),) * 3     # sec. 6.5.3, search
 THESIS_INIT_BOUNDS: Bounds = ((0.0, 40.0),) * 3     # sec. 6.5.2, initial population
+MAX_POP_SIZE = 10_000
+MAX_GENERATIONS = 100_000
+MAX_GENES = 64
 
 
-class CheckpointError(ValueError):
-    """A checkpoint that cannot be used: missing, corrupt or of another format."""
+class CheckpointError(InputError):
+    """A checkpoint that cannot be used: missing, corrupt, of another format, or (in
+    :class:`CheckpointMismatchError`) of another run (exit 2)."""
 
 
 class CheckpointMismatchError(CheckpointError):
@@ -122,8 +137,9 @@ class OperatorSpec:
         if self.name not in CROSSOVER_NAMES + MUTATION_NAMES:
             raise ValueError(f"unknown GA operator {self.name!r}; valid: "
                              f"{', '.join(CROSSOVER_NAMES + MUTATION_NAMES)}")
-        if not _is_int(self.count) or self.count < 0:
-            raise ValueError(f"{self.name} count must be an integer >= 0, got {self.count!r}")
+        if not _is_int(self.count) or not 0 <= self.count <= MAX_POP_SIZE:
+            raise ValueError(f"{self.name} count must be an integer >= 0, got {self.count!r}"
+                             f"; valid: 0..{MAX_POP_SIZE}")
         if self.gmax is not None and (not _is_int(self.gmax) or self.gmax < 1):
             raise ValueError(f"{self.name} gmax must be an integer >= 1, got {self.gmax!r}")
         if not (isinstance(self.b, int | float) and math.isfinite(self.b) and self.b > 0):
@@ -201,10 +217,14 @@ class GAConfig:
             if ilo < lo or ihi > hi:
                 raise ValueError(f"init_bounds[{i}] ({ilo}, {ihi}) lies outside bounds[{i}] "
                                  f"({lo}, {hi})")
-        if not _is_int(self.pop_size) or self.pop_size < 2:
-            raise ValueError(f"pop_size must be an integer >= 2, got {self.pop_size!r}")
-        if not _is_int(self.generations) or self.generations < 0:
-            raise ValueError(f"generations must be an integer >= 0, got {self.generations!r}")
+        if not _is_int(self.pop_size) or not 2 <= self.pop_size <= MAX_POP_SIZE:
+            raise ValueError(f"pop_size must be an integer >= 2, got {self.pop_size!r}; "
+                             f"valid: 2..{MAX_POP_SIZE}")
+        if not _is_int(self.generations) or not 0 <= self.generations <= MAX_GENERATIONS:
+            raise ValueError(f"generations must be an integer >= 0, got {self.generations!r}"
+                             f"; valid: 0..{MAX_GENERATIONS}")
+        if len(bounds) > MAX_GENES:
+            raise ValueError(f"bounds: {len(bounds)} genes; valid: 1..{MAX_GENES}")
         if not (isinstance(self.select_q, int | float) and 0.0 < self.select_q < 1.0):
             raise ValueError(f"select_q (normGeomSelect q) must be in (0, 1), "
                              f"got {self.select_q!r}")
@@ -343,19 +363,64 @@ def _finite_mean(a: np.ndarray) -> float:
 
 
 def load_checkpoint(checkpoint_dir: Path | str) -> dict[str, Any]:
-    """The checkpoint in `checkpoint_dir` as a dict (plain JSON, nothing executed)."""
+    """The checkpoint in `checkpoint_dir` as a dict (plain JSON, nothing executed), checked
+    against :class:`jsbcub.schema.CheckpointFile`."""
+    from ..schema import CheckpointFile, read_json, validate
     path = Path(checkpoint_dir) / CHECKPOINT_NAME
     if not path.is_file():
-        raise CheckpointError(f"no GA checkpoint at {path}")
+        raise CheckpointError(f"{path}: no GA checkpoint there; valid: the --run-dir of an "
+                              f"interrupted run (it holds {CHECKPOINT_NAME})")
     try:
-        data = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise CheckpointError(f"corrupt GA checkpoint {path}: {exc}") from exc
+        data = read_json(path, "GA checkpoint")
+    except InputError as exc:
+        raise CheckpointError(str(exc)) from None
     if not isinstance(data, dict) or data.get("format") != _FORMAT:
-        raise CheckpointError(f"{path} is not a {_FORMAT} file")
+        raise CheckpointError(f"{path}: format: not a {_FORMAT} file; valid: a checkpoint "
+                              f"written by jsbcub.ga")
     if data.get("version") != _VERSION:
-        raise CheckpointError(f"{path} has checkpoint version {data.get('version')!r}; "
-                              f"this code reads version {_VERSION}")
+        raise CheckpointError(f"{path}: version: checkpoint version {data.get('version')!r}; "
+                              f"valid: {_VERSION} (the version this code reads)")
+    try:
+        validate(CheckpointFile, data, path)
+    except InputError as exc:
+        raise CheckpointError(str(exc)) from None
+    return data
+
+
+def _mismatch(path: Path | None, what: str, want: Mapping[str, Any],
+              have: Mapping[str, Any]) -> CheckpointMismatchError:
+    keys = sorted(set(want) | set(have), key=lambda k: (k not in want, k))
+    diff = "; ".join(f"{k}: checkpoint {have.get(k)!r}, requested {want.get(k)!r}"
+                     for k in keys if want.get(k) != have.get(k))
+    return CheckpointMismatchError(f"{path}: {what}: the checkpoint is of another run "
+                                   f"({diff}); valid: resume with the options it was started "
+                                   f"with, or start afresh in another --run-dir")
+
+
+def verify_checkpoint(checkpoint_dir: Path | str, config: GAConfig,
+                      run: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The checkpoint of `checkpoint_dir` if it continues the run of `config` (and, if
+    given, of `run`: what the run optimises); CheckpointError or CheckpointMismatchError
+    otherwise. Reads only: nothing is written."""
+    data = load_checkpoint(checkpoint_dir)
+    path = Path(checkpoint_dir) / CHECKPOINT_NAME
+    try:
+        stored = GAConfig.from_dict(data["config"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise CheckpointError(f"{path}: config: unreadable ({exc}); valid: a GAConfig "
+                              f"dict") from None
+    want, have = config.to_dict(), stored.to_dict()
+    if want != have:
+        raise _mismatch(path, "config", want, have)
+    if run is not None:
+        got = data.get("run")
+        if not isinstance(got, dict):
+            raise CheckpointMismatchError(
+                f"{path}: run: the checkpoint does not say what it optimises (written before "
+                f"jsbcub recorded it); valid: a checkpoint that records {', '.join(run)}, or "
+                f"start afresh in another --run-dir")
+        if dict(run) != got:
+            raise _mismatch(path, "run", dict(run), got)
     return data
 
 
@@ -370,7 +435,8 @@ class GeneticAlgorithm:
 
     def __init__(self, config: GAConfig, evaluate: Callable[[np.ndarray], np.ndarray], *,
                  checkpoint_dir: Path | str | None = None,
-                 progress: bool | TextIO = True) -> None:
+                 progress: bool | TextIO = True,
+                 run: Mapping[str, Any] | None = None) -> None:
         if not isinstance(config, GAConfig):
             raise ValueError(f"config must be a GAConfig, got {type(config).__name__}")
         if not callable(evaluate):
@@ -383,6 +449,7 @@ class GeneticAlgorithm:
         self.config = config
         self.evaluate = evaluate
         self.checkpoint_dir = checkpoint_dir
+        self.run_info = None if run is None else json.loads(json.dumps(dict(run)))
         self._stream: TextIO | None = (sys.stderr if progress is True else
                                        None if progress is False else progress)
         self._bounds = np.array(config.bounds, dtype=float)
@@ -423,7 +490,8 @@ class GeneticAlgorithm:
         self._check_stop(stop_after)
         if self.checkpoint_dir is None:
             raise ValueError("resume needs a checkpoint_dir")
-        st = self._restore(load_checkpoint(self.checkpoint_dir))
+        st = self._restore(verify_checkpoint(self.checkpoint_dir, self.config,
+                                             self.run_info))
         return self._loop(st, stop_after)
 
     # -- the loop ----------------------------------------------------------------------
@@ -521,6 +589,7 @@ class GeneticAlgorithm:
             "format": _FORMAT,
             "version": _VERSION,
             "config": self.config.to_dict(),
+            **({} if self.run_info is None else {"run": self.run_info}),
             "generation": st.generation,
             "n_evaluations": st.n_evals,
             "rng_state": st.rng.bit_generator.state,
@@ -537,16 +606,6 @@ class GeneticAlgorithm:
     def _restore(self, data: dict[str, Any]) -> _State:
         path = self.checkpoint_path
         try:
-            stored = GAConfig.from_dict(data["config"])
-        except (KeyError, TypeError, ValueError) as exc:
-            raise CheckpointError(f"{path}: unreadable config ({exc})") from exc
-        want, have = self.config.to_dict(), stored.to_dict()
-        if want != have:
-            diff = "; ".join(f"{k}: checkpoint {have[k]!r}, requested {want[k]!r}"
-                             for k in want if want[k] != have[k])
-            raise CheckpointMismatchError(f"{path} was written by a different GA config "
-                                          f"({diff})")
-        try:
             rng = np.random.Generator(np.random.PCG64())
             rng.bit_generator.state = data["rng_state"]
             pop = np.array([[_dec(v) for v in row] for row in data["population"]],
@@ -559,11 +618,14 @@ class GeneticAlgorithm:
                 st.hist[k] = ([int(v) for v in vals] if k in ("generation", "evaluations")
                               else [_dec(v) for v in vals])
         except (KeyError, TypeError, ValueError) as exc:
-            raise CheckpointError(f"{path}: unreadable state ({exc})") from exc
+            raise CheckpointError(f"{path}: unreadable state ({exc}); valid: a checkpoint "
+                                  f"written by jsbcub.ga") from None
         cfg = self.config
         if (pop.shape != (cfg.pop_size, cfg.n_genes) or costs.shape != (cfg.pop_size,)
                 or len(st.hist["generation"]) != st.generation + 1):
-            raise CheckpointError(f"{path}: population/history sizes do not match the config")
+            raise CheckpointError(f"{path}: population: sizes do not match the config; "
+                                  f"valid: {cfg.pop_size} x {cfg.n_genes} individuals, "
+                                  f"history of generation + 1 entries")
         return st
 
     def _result(self, st: _State) -> GAResult:
@@ -582,11 +644,12 @@ class GeneticAlgorithm:
 
 def resume(checkpoint_dir: Path | str, evaluate: Callable[[np.ndarray], np.ndarray],
            config: GAConfig | None = None, *, stop_after: int | None = None,
-           progress: bool | TextIO = True) -> GAResult:
+           progress: bool | TextIO = True, run: Mapping[str, Any] | None = None) -> GAResult:
     """Continue the run checkpointed in `checkpoint_dir`.
 
     `config`: the run you mean to continue (checked against the checkpoint, a mismatch
     raises :class:`CheckpointMismatchError`); None: take the checkpoint's own config.
+    `run`: what the run optimises, checked against the checkpoint's ``run`` the same way.
     """
     if config is None:
         try:
@@ -595,5 +658,6 @@ def resume(checkpoint_dir: Path | str, evaluate: Callable[[np.ndarray], np.ndarr
             if isinstance(exc, CheckpointError):
                 raise
             raise CheckpointError(f"{checkpoint_dir}: unreadable config ({exc})") from exc
-    ga = GeneticAlgorithm(config, evaluate, checkpoint_dir=checkpoint_dir, progress=progress)
+    ga = GeneticAlgorithm(config, evaluate, checkpoint_dir=checkpoint_dir, progress=progress,
+                          run=run)
     return ga.resume(stop_after=stop_after)

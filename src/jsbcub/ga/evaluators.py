@@ -24,6 +24,10 @@ one, or an instance of a top-level class with ``__call__``. Expensive per-proces
 ``initializer(*initargs)``, run once in every worker (and once here, for the serial
 backend, so both see the same world).
 
+Pool workers die with their parent: a ``kill -9`` of the process that made the pool leaves
+no worker behind (:func:`die_with_parent`: Linux ``prctl(PR_SET_PDEATHSIG)``, and on every
+platform a watchdog thread that exits the worker once its parent is gone).
+
 A backend is a class with ``__call__(pop) -> costs`` in row order, ``close()`` and the
 context-manager methods (:class:`_Backend`), registered in :data:`EVALUATOR_BACKENDS` under
 its name. A backend checks its options and reaches its workers in its constructor, so that
@@ -39,7 +43,10 @@ import logging
 import multiprocessing
 import os
 import pickle
+import signal
+import sys
 import threading
+import time
 from collections.abc import Callable, Mapping
 from concurrent.futures import ProcessPoolExecutor
 from types import MappingProxyType
@@ -56,10 +63,12 @@ __all__ = [
     "SchedulerAddressError",
     "SchedulerConnectionError",
     "SerialEvaluator",
+    "die_with_parent",
     "make_evaluator",
 ]
 
 IndividualCost = Callable[[np.ndarray], float]
+MAX_WORKERS = 1024
 
 
 @runtime_checkable
@@ -98,6 +107,44 @@ class SerialEvaluator(_Backend):
         return np.array([float(self.fn(row)) for row in pop], dtype=float)
 
 
+_PR_SET_PDEATHSIG = 1          # linux/prctl.h
+_WATCHDOG_S = 0.5
+
+
+def die_with_parent(parent_pid: int, use_prctl: bool = True) -> None:
+    """Make this (worker) process exit when the process `parent_pid` that started it dies.
+
+    On Linux with `use_prctl`, the kernel sends SIGKILL at the parent's death
+    (``prctl(PR_SET_PDEATHSIG)``; it fires when the *thread* that forked us ends, so the
+    pool asks for it only when made from the main thread). Everywhere, a daemon thread
+    checks every 0.5 s that ``os.getppid()`` is still `parent_pid` (an orphan is adopted by
+    another process) and ends the process otherwise."""
+    if use_prctl and sys.platform.startswith("linux"):
+        try:
+            import ctypes
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):
+            pass                                  # the watchdog below still covers it
+    if os.getppid() != parent_pid:                # the parent died before we got here
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(_WATCHDOG_S)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="jsbcub-parent-watchdog", daemon=True).start()
+
+
+def _pool_worker_init(parent_pid: int, use_prctl: bool,
+                      initializer: Callable[..., Any] | None, initargs: tuple) -> None:
+    die_with_parent(parent_pid, use_prctl)
+    if initializer is not None:
+        initializer(*initargs)
+
+
 class ProcessPoolEvaluator(_Backend):
     """Local process-pool backend (``concurrent.futures.ProcessPoolExecutor``).
 
@@ -105,7 +152,8 @@ class ProcessPoolEvaluator(_Backend):
     ceil(n / (4 workers)). The pool lives until :meth:`close` (or the ``with`` block ends) and
     is reused across generations. `mp_context` is the multiprocessing start method; "spawn"
     (default) gives every worker a clean interpreter, which is what a simulator library
-    holding global state needs.
+    holding global state needs. The workers start here (so that a failing initializer fails
+    here) and die with this process (:func:`die_with_parent`).
     """
 
     def __init__(self, fn: IndividualCost, workers: int | None = None, *,
@@ -120,16 +168,28 @@ class ProcessPoolEvaluator(_Backend):
                              f"top-level function or class instance ({exc})") from exc
         if workers is None:
             workers = os.cpu_count() or 1
-        if workers < 1:
-            raise ValueError(f"workers must be >= 1, got {workers}")
+        if not isinstance(workers, int) or isinstance(workers, bool) \
+                or not 1 <= workers <= MAX_WORKERS:
+            raise ValueError(f"workers must be an integer >= 1, got {workers!r}; valid: "
+                             f"1..{MAX_WORKERS}")
         if chunksize is not None and chunksize < 1:
             raise ValueError(f"chunksize must be >= 1, got {chunksize}")
         self.fn = fn
         self.workers = workers
         self.chunksize = chunksize
+        # PR_SET_PDEATHSIG follows the thread that starts the workers: only the main
+        # thread lives as long as the process (other threads get the watchdog alone)
+        use_prctl = threading.current_thread() is threading.main_thread()
         self._pool: ProcessPoolExecutor | None = ProcessPoolExecutor(
             max_workers=workers, mp_context=multiprocessing.get_context(mp_context),
-            initializer=initializer, initargs=initargs)
+            initializer=_pool_worker_init,
+            initargs=(os.getpid(), use_prctl, initializer, tuple(initargs)))
+        try:          # start every worker now, from this thread (see use_prctl)
+            for f in [self._pool.submit(os.getpid) for _ in range(workers)]:
+                f.result()
+        except BaseException:
+            self.close()
+            raise
 
     def __call__(self, pop: np.ndarray) -> np.ndarray:
         if self._pool is None:
