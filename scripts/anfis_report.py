@@ -8,9 +8,10 @@ at 20 m/s and at 600 m, calm and in turbulence (at 600 m, above the low-altitude
 its 1000 ft intensity with the 1750 ft scale length). Manoeuvres: pitch step of 0.087 rad and
 +/-0.087 rad (5 deg) doublet for the pitch controller; 20 deg bank step, +/-10 deg bank
 doublet and a 90 deg heading step (heading hold outside) for the lateral ones.
-Writes the report JSON atomically (default out/anfis_report/report.json).
+Writes the report JSON atomically (default runs/anfis_report/report.json; --install: the
+committed controllers/anfis/report.json).
 
-Usage: python scripts/anfis_report.py [--train] [--epochs 30] [--seed 1] [--out DIR]
+Usage: python scripts/anfis_report.py [--train] [--epochs 30] [--seed 1] [--out DIR | --install]
 BLAS threads are pinned to 1 before numpy loads (least squares ~4x faster on a shared
 2-core machine).
 """
@@ -22,24 +23,24 @@ import os
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
-import argparse  # noqa: E402
-import datetime as dt  # noqa: E402
 import json  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from jsbcub import __version__  # noqa: E402
 from jsbcub.anfis.control import (  # noqa: E402
     MODELS_DIR,
     SPECS,
     THESIS_RMSE,
-    _git,
     scenario_dict,
     train_controller,
 )
 from jsbcub.anfis.data import Dataset  # noqa: E402
 from jsbcub.io import write_json  # noqa: E402
+from jsbcub.provenance import provenance  # noqa: E402
 from jsbcub.scenario import parse_scenario, run_scenario  # noqa: E402
+from jsbcub.scriptargs import artifact_path, script_parser  # noqa: E402
+
+ARTIFACT = "controllers/anfis"
 
 EVAL_SEEDS = (7, 11)
 CONDITIONS = {   # name: (airspeed m/s, altitude m, turbulence seed, inside training?)
@@ -54,11 +55,12 @@ MANOEUVRES = {"longitudinal": ("pitch_step", "pitch_doublet"),
               "lateral": ("bank_step", "bank_doublet", "heading_step")}
 
 
-def model_rows(name: str, train: bool, epochs: int, seed: int) -> list[dict]:
-    path = MODELS_DIR / f"{name}.json"
+def model_rows(name: str, train: bool, epochs: int, seed: int, models_dir: Path
+               ) -> list[dict]:
+    path = models_dir / f"{name}.json"
     if train or not path.is_file():
         print(f"training {name} ...", flush=True)
-        train_controller(name, epochs=epochs, seed=seed)
+        train_controller(name, epochs=epochs, seed=seed, directory=models_dir)
     doc = json.loads(path.read_text())
     prov = doc["provenance"]
     rows = []
@@ -71,8 +73,8 @@ def model_rows(name: str, train: bool, epochs: int, seed: int) -> list[dict]:
                      "train_rmse": r["train_rmse"], "check_rmse": r["check_rmse"],
                      "target_rms": r["target_rms"],
                      "thesis_rmse": THESIS_RMSE[SPECS[name].axis],
-                     "epochs": prov["epochs"], "seed": prov["seed"], "git": prov["git"],
-                     "data": prov["data"], "data_sha256": prov["data_sha256"]})
+                     "epochs": prov["epochs"], "seed": prov["seed"],
+                     "data_sha256": prov["data_sha256"]})
     return rows
 
 
@@ -103,15 +105,20 @@ def fmt(x: float | None, spec: str = ".3g") -> str:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--train", action="store_true", help="retrain even if models exist")
-    ap.add_argument("--epochs", type=int, default=30)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--out", default="out/anfis_report")
+    ap = script_parser(__doc__, artifact=ARTIFACT + "/report.json",
+                       default_out="runs/anfis_report")
+    ap.add_argument("--train", action="store_true",
+                    help="retrain the models (into controllers/anfis/ only with --install; "
+                         "else under --out) even if they exist")
+    ap.add_argument("--epochs", type=int, default=30, help="epochs when training (30)")
+    ap.add_argument("--seed", type=int, default=1, help="data seed when training (1)")
     args = ap.parse_args()
+    out = artifact_path(args, ARTIFACT) if args.install else Path(args.out)
     t0 = time.perf_counter()
 
-    models = [row for n in SPECS for row in model_rows(n, args.train, args.epochs, args.seed)]
+    models_dir = MODELS_DIR if (args.install or not args.train) else out / "models"
+    models = [row for n in SPECS
+              for row in model_rows(n, args.train, args.epochs, args.seed, models_dir)]
     check_unseen_seeds()
     print("\nANFIS controllers: 3 inputs x 3 Gaussian MFs = 27 rules per output, first order")
     print(f"{'model':<23}{'output':<9}{'inputs':<34}{'n_train':>8}{'n_check':>8}"
@@ -152,18 +159,17 @@ def main() -> None:
     print(f"\n{len(flights)} manoeuvres x (ANFIS, teacher); ANFIS diverged in {n_div}. "
           "Ts: 2 % settling (- = not settled in the record or no step), Mp: overshoot, "
           "RMS: tracking error (rad)")
-    report = {"provenance": {"made_by": "scripts/anfis_report.py", "jsbcub": __version__,
-                             "git": _git(), "date": dt.datetime.now(dt.UTC).isoformat(
-                                 timespec="seconds"), "epochs": args.epochs,
+    report = {"provenance": provenance(extra={
+                             "made_by": "scripts/anfis_report.py", "epochs": args.epochs,
                              "seed": args.seed, "retrained": args.train,
                              "evaluation_turbulence_seeds": list(EVAL_SEEDS),
                              "conditions": {k: {"airspeed_mps": v[0], "altitude_m": v[1],
                                                 "turbulence_seed": v[2],
                                                 "inside_training_conditions": v[3]}
                                             for k, v in CONDITIONS.items()},
-                             "wall_s": time.perf_counter() - t0},
+                             "wall_s": time.perf_counter() - t0}),
               "models": models, "flights": flights}
-    path = write_json(Path(args.out) / "report.json", report)
+    path = write_json(out / "report.json", report)
     print(f"wrote {path} ({time.perf_counter() - t0:.0f} s)")
 
 

@@ -7,33 +7,39 @@ ANFIS rows: pitch -> the longitudinal `pitch` model; roll -> the lateral variant
 (the yaw damper of the roll test is theirs then); variant 2 (`lateral_yaw_rudder`) learns
 the sideslip/yaw-rate rudder loop, not a heading loop, so the yaw table has none.
 
-Usage: python scripts/compare_all.py [--turbulence-seed 11] [--out controllers/tuned]
+Usage: python scripts/compare_all.py [--turbulence-seed 11] [--mean-seeds 11 16]
+       [--out DIR | --install]
+(default out: runs/compare; --install replaces controllers/tuned/comparison.{json,md})
 """
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import numpy as np
 
 from jsbcub.anfis.control import build_anfis_loop
 from jsbcub.compare import compare_loop, comparison_table
-from jsbcub.io import write_json, write_text
+from jsbcub.io import output_set, write_json, write_text
+from jsbcub.provenance import provenance
+from jsbcub.scriptargs import artifact_path, script_parser
 from jsbcub.tuning import _flight
+
+ARTIFACT = "controllers/tuned"
 
 ANFIS_ROWS = {"pitch": ("pitch",), "roll": ("lateral_bank_sideslip", "lateral_roll_sideslip"),
               "yaw": ()}
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = script_parser(__doc__, artifact=ARTIFACT + "/comparison.{json,md}",
+                       default_out="runs/compare")
     ap.add_argument("--turbulence-seed", type=int, default=11,
                     help="the seed of the full turbulent table")
     ap.add_argument("--mean-seeds", type=int, nargs=2, default=(11, 16), metavar=("A", "B"),
                     help="mean step ITAE and doublet RMS over seeds A..B-1")
-    ap.add_argument("--out", default="controllers/tuned")
     a = ap.parse_args()
+    out = artifact_path(a, ARTIFACT) if a.install else Path(a.out)
     trim = _flight(15.0, 150.0, "classical").trim
     results, text = [], []
     for loop, names in ANFIS_ROWS.items():
@@ -58,12 +64,15 @@ def main() -> None:
         results.append(mean)
         text.append("\n".join(lines))
         print(text[-1], flush=True)
-    out = Path(a.out)
-    write_json(out / "comparison.json", {"tables": results})
-    write_text(out / "comparison.md", "# Chapter-6 comparison on JSBSim\n\nMade by "
-               "`python scripts/compare_all.py`; step 0.087 rad (metrics over 4 s), doublet "
-               "+/-5 deg (RMS and ITAE of the tracking error over 6 s); thesis Table 6 "
-               "beside.\n\n```\n" + "\n\n".join(text) + "\n```\n")
+    with output_set(out) as stage:
+        write_json(stage / "comparison.json", {"provenance": provenance(
+            seeds={"turbulence": a.turbulence_seed, "mean_from": a.mean_seeds[0],
+                   "mean_to_excl": a.mean_seeds[1]}), "tables": results})
+        write_text(stage / "comparison.md", "# Chapter-6 comparison on JSBSim\n\nMade by "
+                   "`python scripts/compare_all.py`; step 0.087 rad (metrics over 4 s), "
+                   "doublet +/-5 deg (RMS and ITAE of the tracking error over 6 s); thesis "
+                   "Table 6 beside.\n\n```\n" + "\n\n".join(text) + "\n```\n")
+    print(f"wrote {out / 'comparison.json'}, {out / 'comparison.md'}")
 
 
 if __name__ == "__main__":

@@ -3,24 +3,26 @@ loops of the chapter-6 comparison on the linear model, and write controllers/axi
 with the requirement and the achieved response beside each gain (the pitch PID is
 controllers/classical.json's, from scripts/design_classical.py).
 
-Usage: python scripts/design_axis_pid.py [--out controllers/axis_classic.json]
+Usage: python scripts/design_axis_pid.py [--out FILE | --install]
+(default out: runs/design/axis_classic.json; --install replaces controllers/axis_classic.json)
 """
 
 from __future__ import annotations
 
-import argparse
-import datetime as dt
 import time
 
-from jsbcub import __version__
 from jsbcub.io import write_json
-from jsbcub.tuning import _git_rev, design_axis_pid, evaluate_controller
+from jsbcub.provenance import provenance
+from jsbcub.scriptargs import artifact_path, script_parser
+from jsbcub.tuning import design_axis_pid, evaluate_controller
+
+ARTIFACT = "controllers/axis_classic.json"
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="controllers/axis_classic.json")
+    ap = script_parser(__doc__, artifact=ARTIFACT, default_out="runs/design/axis_classic.json")
     a = ap.parse_args()
+    out = artifact_path(a, ARTIFACT)
     t0 = time.perf_counter()
     loops = {}
     for axis in ("roll", "yaw"):
@@ -31,14 +33,12 @@ def main() -> None:
         print(f"{axis}: Kp {g['kp']:.4g} Ki {g['ki']:.4g} Kd {g['kd']:.4g}; linear "
               f"settling {info['achieved_linear']['settling_time_s']:.3f} s, overshoot "
               f"{info['achieved_linear']['overshoot_pct']:.2f} %")
-    write_json(a.out, {"provenance": {"made_by": "scripts/design_axis_pid.py",
-                                      "jsbcub": __version__, "git": _git_rev(),
-                                      "date": dt.date.today().isoformat(),
-                                      "sign": "thesis sign: surface = -PID(error); positive "
-                                              "gains are stabilising",
-                                      "wall_s": time.perf_counter() - t0},
-                       "loops": loops})
-    print(f"wrote {a.out}")
+    write_json(out, {"provenance": provenance(extra={
+                         "made_by": "scripts/design_axis_pid.py",
+                         "sign": "thesis sign: surface = -PID(error); positive gains are "
+                                 "stabilising", "wall_s": time.perf_counter() - t0}),
+                     "loops": loops})
+    print(f"wrote {out}")
 
 
 if __name__ == "__main__":

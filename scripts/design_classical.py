@@ -11,22 +11,19 @@ JSBSim):
   the ITAE of the design manoeuvre with penalties where the requirement (overshoot, settling
   time, sideslip) is violated (Nelder-Mead from a root-locus / thesis starting point).
 
-Usage: python scripts/design_classical.py [--out controllers/classical.json] [--plots DIR]
+Usage: python scripts/design_classical.py [--out FILE | --install] [--plots DIR]
+(default out: runs/design/classical.json; --install replaces controllers/classical.json)
 """
 
 from __future__ import annotations
 
-import argparse
-import datetime as dt
 import math
-import subprocess
 from pathlib import Path
 
 import control as ct
 import numpy as np
 from scipy.optimize import minimize
 
-from jsbcub import __version__
 from jsbcub.autopilot import (
     AirspeedHold,
     AirspeedPitchHold,
@@ -45,10 +42,13 @@ from jsbcub.io import write_json
 from jsbcub.linear_sim import LinearSimulation
 from jsbcub.linearize import linearize
 from jsbcub.metrics import requirement_cost
+from jsbcub.provenance import provenance
 from jsbcub.schedule import tune_pitch_pid
+from jsbcub.scriptargs import artifact_path, script_parser
 from jsbcub.sim import Simulator
 from jsbcub.trim import trim
 
+ARTIFACT = "controllers/classical.json"
 SERVO = ct.tf([10.0], [1.0, 10.0])
 ENGINE_TAU_S = 0.3      # RPM time constant measured on the JSBSim engine (aircraft README)
 THETA_LIMIT = 0.35      # rad: altitude-hold pitch command limit (climb at ~4 m/s, alpha < 6 deg)
@@ -241,15 +241,10 @@ def design(out: Path, plots: Path) -> dict:
                              "method": "PI heading -> bank, PI sideslip -> rudder, ITAE "
                                        "minimised", "achieved_linear": head_cost(z)[1]}
 
-    try:
-        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
-                             text=True, check=False).stdout.strip() or "unknown"
-    except OSError:
-        rev = "unknown"
-    doc = {"provenance": {"made_by": "scripts/design_classical.py", "jsbcub": __version__,
-                          "git": rev, "date": dt.date.today().isoformat(),
-                          "trim": {"airspeed_mps": v0, "altitude_m": h0},
-                          "servo": "10/(s+10)", "engine_tau_s": ENGINE_TAU_S},
+    doc = {"provenance": provenance(extra={
+               "made_by": "scripts/design_classical.py",
+               "trim": {"airspeed_mps": v0, "altitude_m": h0},
+               "servo": "10/(s+10)", "engine_tau_s": ENGINE_TAU_S}),
            "trim": {"theta_rad": th0, "airspeed_mps": v0, "altitude_m": h0},
            "loops": loops}
     write_json(out, _jsonable(doc))
@@ -269,14 +264,15 @@ def _jsonable(x):
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="controllers/classical.json")
-    ap.add_argument("--plots", default="out/design")
+    ap = script_parser(__doc__, artifact=ARTIFACT, default_out="runs/design/classical.json")
+    ap.add_argument("--plots", default="runs/design/plots",
+                    help="folder of the root-locus figures (default runs/design/plots)")
     a = ap.parse_args()
-    doc = design(Path(a.out), Path(a.plots))
+    out = artifact_path(a, ARTIFACT)
+    doc = design(out, Path(a.plots))
     for name, lp in doc["loops"].items():
         print(f"{name:<20} " + ", ".join(f"{k} {v:.4g}" for k, v in lp["gains"].items()))
-    print(f"wrote {a.out}")
+    print(f"wrote {out}")
 
 
 if __name__ == "__main__":

@@ -1,34 +1,38 @@
 """Design the pitch-attitude PID and the airspeed PI at every envelope grid point (in
 processes) and write the gain schedule to controllers/pitch_schedule.json with provenance.
 
-Usage: python scripts/design_schedule.py [--workers 2] [--out controllers/pitch_schedule.json]
+Usage: python scripts/design_schedule.py [--workers 2] [--out FILE | --install]
+(default out: runs/design/pitch_schedule.json; --install replaces
+controllers/pitch_schedule.json)
 """
 
 from __future__ import annotations
 
-import argparse
-import datetime as dt
-import subprocess
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 
-from jsbcub import __version__
 from jsbcub.envelope import DEFAULT_AIRSPEEDS, DEFAULT_ALTITUDES
 from jsbcub.io import write_json
+from jsbcub.provenance import provenance
 from jsbcub.schedule import (
     GainTable,
     design_schedule_point,
     reference_airspeed_step,
     reference_step,
 )
+from jsbcub.scriptargs import artifact_path, script_parser
+
+ARTIFACT = "controllers/pitch_schedule.json"
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--out", default="controllers/pitch_schedule.json")
+    ap = script_parser(__doc__, artifact=ARTIFACT,
+                       default_out="runs/design/pitch_schedule.json")
+    ap.add_argument("--workers", type=int, default=2, choices=range(1, 65), metavar="N",
+                    help="processes (default 2); the result does not depend on it")
     a = ap.parse_args()
+    out = artifact_path(a, ARTIFACT)
     grid = [(v, h) for v in DEFAULT_AIRSPEEDS for h in DEFAULT_ALTITUDES]
     t0 = time.perf_counter()
     refs = {}
@@ -42,11 +46,8 @@ def main() -> None:
             sys.stderr.write(f"\rschedule {i}/{len(grid)} {time.perf_counter() - t0:6.1f} s")
     sys.stderr.write("\n")
     GainTable.from_points(points)            # validates the grid is complete
-    rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
-                         text=True, check=False).stdout.strip() or "unknown"
-    write_json(a.out, {"provenance": {"made_by": "scripts/design_schedule.py",
-                                      "jsbcub": __version__, "git": rev,
-                                      "date": dt.date.today().isoformat(),
+    write_json(out, {"provenance": provenance(extra={
+                                      "made_by": "scripts/design_schedule.py",
                                       "requirement": "same handling everywhere: at each "
                                       "point one loop-gain factor of the pitch PID makes the "
                                       "linear 0.087 rad pitch step follow the classical pitch "
@@ -56,9 +57,9 @@ def main() -> None:
                                       "difference",
                                       "reference_gains": refs["pitch"][2],
                                       "reference_airspeed_gains": refs["airspeed"][2],
-                                      "wall_s": time.perf_counter() - t0},
-                           "points": points})
-    print(f"wrote {a.out} ({len(points)} points in {time.perf_counter() - t0:.0f} s)")
+                                      "wall_s": time.perf_counter() - t0}),
+                     "points": points})
+    print(f"wrote {out} ({len(points)} points in {time.perf_counter() - t0:.0f} s)")
 
 
 if __name__ == "__main__":

@@ -1,12 +1,13 @@
-"""Regenerate the thesis figure group 'doublets' (PNGs + summary.json) under out/validate/doublets.
+"""Regenerate the thesis figure group 'doublets' (PNGs + summary.json with provenance), by
+default under out/validate/doublets.
 
-Same as `jsbcub validate doublets --out out/validate`; extra arguments are passed through
-(for example --airspeed, --altitude, --json, --out DIR).
+The same as `jsbcub validate doublets --out out/validate/doublets`; the options below are passed on
+(the values are checked there: SI units, one-line errors, exit 2 on bad input).
 """
 
 import sys
 
-from jsbcub.cli import main
+from jsbcub.scriptargs import figure_group_main
 
 if __name__ == "__main__":
-    sys.exit(main(["validate", "doublets", "--out", "out/validate", *sys.argv[1:]]))
+    sys.exit(figure_group_main("doublets", __doc__))

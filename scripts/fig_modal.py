@@ -1,12 +1,13 @@
-"""Regenerate the thesis figure group 'modal' (PNGs + summary.json) under out/validate/modal.
+"""Regenerate the thesis figure group 'modal' (PNGs + summary.json with provenance), by
+default under out/validate/modal.
 
-Same as `jsbcub validate modal --out out/validate`; extra arguments are passed through
-(for example --airspeed, --altitude, --json, --out DIR).
+The same as `jsbcub validate modal --out out/validate/modal`; the options below are passed on
+(the values are checked there: SI units, one-line errors, exit 2 on bad input).
 """
 
 import sys
 
-from jsbcub.cli import main
+from jsbcub.scriptargs import figure_group_main
 
 if __name__ == "__main__":
-    sys.exit(main(["validate", "modal", "--out", "out/validate", *sys.argv[1:]]))
+    sys.exit(figure_group_main("modal", __doc__))

@@ -100,6 +100,25 @@ def _tuned_costs(out: Path) -> None:
                         "verified_nonlinear": evaluate_controller(axis, spec)})
 
 
+def _scenarios(out: Path) -> None:
+    """Fly every bundled scenario in calm air; their metrics, one file."""
+    from .io import write_json
+    from .provenance import provenance
+    from .resources import bundled_scenarios, resolve_scenario
+    from .scenario import load_scenario, run_scenario
+    res = {}
+    for name in bundled_scenarios():
+        r = run_scenario(load_scenario(resolve_scenario(name)))
+        r.pop("provenance", None)
+        res[name] = r
+    write_json(out / "scenarios.json", {"provenance": provenance(), "scenarios": res})
+
+
+def _docs(out: Path) -> None:
+    from .docblocks import render_documents
+    render_documents(out, repo_root())
+
+
 def _tuned_costs_outputs() -> dict[str, str]:
     # compared against a view of the committed records (see _committed_view)
     return {f"{a}_{k}.json": f"controllers/tuned/{a}_{k}.json"
@@ -164,6 +183,23 @@ TARGETS: tuple[Target, ...] = (
             "pitch_pid_gaot.png": "controllers/tuned/ga_vs_de/pitch_pid_gaot.png"},
            "GA against differential evolution at the GA's budget on the pitch loop",
            ci=False, depends=("classical",)),
+    Target("anfis_report", ("{py}", "scripts/anfis_report.py", "--out", "{out}"),
+           {"report.json": "controllers/anfis/report.json"},
+           "fly the ANFIS controllers and their teachers inside and outside the training "
+           "conditions", depends=tuple(f"anfis_{n}" for n in (
+               "pitch", "lateral_bank_sideslip", "lateral_yaw_rudder",
+               "lateral_roll_sideslip"))),
+    Target("scenarios", (), {"scenarios.json": "docs/results/scenarios.json"},
+           "fly every bundled scenario (scripts/scenarios/*.toml) in calm air: metrics",
+           depends=("classical", "pitch_schedule", "anfis_pitch",
+                    "anfis_lateral_bank_sideslip"), func=_scenarios),
+    Target("docs", (), {"README.md": "README.md",
+                        "controllers/README.md": "controllers/README.md",
+                        "controllers/anfis/README.md": "controllers/anfis/README.md"},
+           "the numbers quoted in the READMEs (generated blocks, jsbcub.docblocks)",
+           depends=("comparison", "ga_vs_de", "anfis_report", "scenarios",
+                    *(f"tune_{a}_{k}" for a in ("pitch", "roll", "yaw")
+                      for k in ("pid", "fuzzy_pid"))), func=_docs),
 )
 
 
