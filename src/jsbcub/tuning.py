@@ -36,7 +36,6 @@ backend gives the same GA run.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -382,10 +381,16 @@ def load_tuned(axis: str, kind: str, directory: Path | str = TUNED_DIR
     path = Path(directory) / f"{axis}_{kind.replace('-', '_')}.json"
     if not path.is_file():
         return None
-    d = json.loads(path.read_text())
-    c = d["controller"]
-    spec = ControllerSpec(c["label"], c["kind"], c["kp"], c["ki"], c["kd"], c.get("b", 1.0),
-                          c.get("k1"), c.get("k2"), c.get("source", str(path)))
+    from .errors import InputError
+    from .schema import TunedFile, read_json, validate
+    d = read_json(path, "tuned controller file")
+    m = validate(TunedFile, d, path)
+    if m.loop != axis or m.controller.kind != kind:
+        raise InputError(f"{path}: loop/controller.kind: the file holds a {m.controller.kind} "
+                         f"of the {m.loop} loop; valid: a {kind} of the {axis} loop")
+    c = m.controller
+    spec = ControllerSpec(c.label, c.kind, c.kp, c.ki, c.kd, c.b, c.k1, c.k2,
+                          c.source or str(path))
     return spec, d
 
 
@@ -402,7 +407,13 @@ def classic_spec(axis: Axis) -> ControllerSpec:
     path = controllers_dir() / "axis_classic.json"
     if not path.is_file():
         raise FileNotFoundError(f"{path} not found: run scripts/design_axis_pid.py")
-    g = json.loads(path.read_text())["loops"][axis.name]["gains"]
+    from .errors import InputError
+    from .schema import GainFile, read_json, validate
+    loops = validate(GainFile, read_json(path, "gain file"), path).loops
+    if axis.name not in loops:
+        raise InputError(f"{path}: loops.{axis.name}: missing; valid: the gains of the "
+                         f"{axis.name} loop (scripts/design_axis_pid.py)")
+    g = loops[axis.name].gains
     return ControllerSpec("classic_pid", "pid", g["kp"], g["ki"], g["kd"], g.get("b", 1.0),
                           source=f"controllers/axis_classic.json {axis.name}")
 
@@ -543,6 +554,19 @@ SCALING_BOUNDS = ((0.5, 50.0), (0.01, 5.0))
 """GA bounds of the fuzzy PID's K1 (1/rad) and K2 (s/rad) when they are tuned too."""
 
 
+MAX_EVALUATIONS = 1_000_000
+"""Largest GA budget of a tuning run, pop x (generations + 1) JSBSim flights (about 1.5 h
+per core at 5 ms a flight; the thesis's run is 80 x 221 = 17 680)."""
+
+
+def _check_budget(pop: Any, gens: Any) -> None:
+    from .errors import InputError
+    if isinstance(pop, int) and isinstance(gens, int) and pop >= 0 and gens >= 0 \
+            and pop * (gens + 1) > MAX_EVALUATIONS:
+        raise InputError(f"--pop {pop} x (--gens {gens} + 1) = {pop * (gens + 1)} "
+                         f"evaluations; valid: at most {MAX_EVALUATIONS}")
+
+
 def tuning_config(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: int = 0,
                   objective: str = "itae", bounds: str | Sequence[float] | None = None,
                   operators: str = "gaot", tune_scaling: bool = False):
@@ -553,6 +577,7 @@ def tuning_config(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed:
     """
     from .ga import GAConfig, OperatorSpec
     get_axis(axis)
+    _check_budget(pop, gens)
     ControllerSpec("check", kind, 0.0, 0.0, 0.0)
     sets = _operator_sets()
     if operators not in sets:
@@ -619,9 +644,12 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
     cost = AxisCost(axis, kind, objective, k1=k1, k2=k2)
     run_dir = Path(run_dir) if run_dir is not None else \
         Path("runs") / "tune" / f"{axis}_{kind}_seed{seed}"
-    if resume and not (run_dir / "ga_checkpoint.json").is_file():
-        raise FileNotFoundError(f"nothing to resume: {run_dir / 'ga_checkpoint.json'} "
-                                f"does not exist")
+    # what the checkpoint must have optimised to be resumed, beside the GA config
+    run_info = {"loop": axis, "controller": kind, "objective": objective,
+                "tune_scaling": bool(tune_scaling)}
+    if resume:           # refused before any worker starts or any file is written
+        from .ga import verify_checkpoint
+        verify_checkpoint(run_dir, cfg, run_info)
     if not resume and (run_dir / "ga_checkpoint.json").is_file():
         from .ga import CheckpointError
         raise CheckpointError(f"{run_dir / 'ga_checkpoint.json'} exists: pass --resume "
@@ -633,10 +661,11 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
                                            scheduler_timeout_s)
     with ev:
         if resume:
-            res = ga_resume(run_dir, ev, cfg, stop_after=stop_after, progress=progress)
+            res = ga_resume(run_dir, ev, cfg, stop_after=stop_after, progress=progress,
+                            run=run_info)
         else:
-            res = GeneticAlgorithm(cfg, ev, checkpoint_dir=run_dir,
-                                   progress=progress).run(stop_after=stop_after)
+            res = GeneticAlgorithm(cfg, ev, checkpoint_dir=run_dir, progress=progress,
+                                   run=run_info).run(stop_after=stop_after)
     wall = time.perf_counter() - t0
     h = res.history
     lines = ["generation,evaluations,best_cost,mean_cost"]
