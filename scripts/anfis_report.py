@@ -91,7 +91,7 @@ def fly(name: str, kind: str, cond: str, teacher: bool) -> dict:
     v, h, seed, _ = CONDITIONS[cond]
     sc = parse_scenario(scenario_dict(name, kind, airspeed_mps=v, altitude_m=h,
                                       turbulence_seed=seed, teacher=teacher))
-    r = run_scenario(sc)
+    r = run_scenario(sc, on_divergence="report")   # a survey: a divergence is a result
     out = {"diverged": r["diverged"], "max_abs_beta_deg": r.get("max_abs_beta_deg"),
            "max_alpha_deg": r.get("max_alpha_deg"), "metrics": r["metrics"],
            "loops": sc.loops}

@@ -274,14 +274,22 @@ def build_autopilot(loops: list[str], gains: str, tr) -> Autopilot:
 
 
 def run_scenario(sc: Scenario, out_dir: Path | str | None = None,
-                 turbulence: bool = False) -> dict:
+                 turbulence: bool = False, on_divergence: str = "raise") -> dict:
     """Trim, set the initial condition, fly the scenario; write CSV, PNG and metrics JSON
-    to out_dir (if given) and return the metrics dict."""
+    to out_dir (if given) and return the metrics dict.
+
+    on_divergence: "raise" (default) -- a flight whose state goes non-finite raises
+    jsbcub.errors.DivergenceError naming the scenario, the time and the states (exit code 3
+    from the command line) and writes nothing; "report" -- returns the metrics dict with
+    ``diverged`` true and its ``error`` (and writes metrics.json), for surveys that fly
+    many cases."""
     from .flight import fly
     from .io import write_json
     from .metrics import step_metrics, tracking_metrics
     from .sim import SimulationDiverged, Simulator
     from .trim import trim
+    if on_divergence not in ("raise", "report"):
+        raise ValueError(f"on_divergence = {on_divergence!r}; valid: 'raise', 'report'")
     sim = Simulator()
     tr = trim(sim, airspeed=sc.airspeed_mps, altitude=sc.altitude_m)
     x = tr.state.copy()
@@ -329,6 +337,11 @@ def run_scenario(sc: Scenario, out_dir: Path | str | None = None,
         log = fly(sim, sc.duration_s, log_every=2, environment=env,
                   autopilot=ap, references=refs if ap else None)
     except SimulationDiverged as e:
+        if on_divergence != "report":
+            from .errors import DivergenceError
+            raise DivergenceError(f"{sc.source or sc.name}: {e}; the scenario is valid but "
+                                  f"its flight is not (exit code 3)", e.time_s,
+                                  e.states) from None
         result.update(diverged=True, error=str(e))
         if out_dir:
             write_json(Path(out_dir) / "metrics.json", result)
