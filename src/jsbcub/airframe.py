@@ -14,7 +14,6 @@ All values are SI and radians; only the XML attributes carry units for JSBSim.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -79,17 +78,11 @@ class AirframeData:
 def load_airframe(path: Path | None = None) -> AirframeData:
     """Read the airframe TOML (default `aircraft/j3cub/coefficients.toml`)."""
     path = path or aircraft_dir() / "j3cub" / "coefficients.toml"
-    if not path.is_file():
-        raise FileNotFoundError(f"airframe data file not found: {path}")
-    with path.open("rb") as fh:
-        raw = tomllib.load(fh)
-    coefs: dict[str, Coefficient] = {}
-    for row in raw.get("coefficient", []):
-        c = Coefficient(**row)
-        if c.name in coefs:
-            raise ValueError(f"{path}: coefficient {c.name!r} defined twice")
-        coefs[c.name] = c
-    return AirframeData(geometry=dict(raw["geometry"]), coefficients=coefs)
+    from .schema import CoefficientsFile, read_toml, validate
+    raw = read_toml(path, "aircraft coefficients file")
+    m = validate(CoefficientsFile, raw, path)   # types, ranges, names: InputError (exit 2)
+    coefs = {c.name: Coefficient(**c.model_dump()) for c in m.coefficient}
+    return AirframeData(geometry=m.geometry.model_dump(), coefficients=coefs)
 
 
 def lift_table(a: AirframeData) -> list[tuple[float, float]]:

@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import DivergenceError
+from .errors import DivergenceError, InputError, one_line
 from .resources import aircraft_dir
 from .state import INPUT_NAMES, STATE_NAMES
 
@@ -106,9 +106,14 @@ class Simulator:
             fdm.set_engine_path(str(model_dir / "Engines"))
             fdm.set_systems_path(str(model_dir / "Systems"))
             fdm.set_dt(self.dt)
-            ok = fdm.load_model(aircraft)
+            try:
+                ok = fdm.load_model(aircraft)
+            except RuntimeError as exc:      # jsbsim.BaseError: XML parse and model errors
+                raise InputError(f"{xml}: JSBSim cannot load it ({one_line(exc)}); valid: a JSBSim "
+                                 f"aircraft file (jsbcub build-aircraft renders one)") from None
         if not ok:
-            raise RuntimeError(f"JSBSim could not load {xml}")
+            raise InputError(f"{xml}: JSBSim could not load this aircraft; valid: a JSBSim "
+                             f"aircraft file (jsbcub build-aircraft renders one)")
         self.fdm = fdm
         self._pm = fdm.get_property_manager()
         self._run = fdm.run
