@@ -75,7 +75,6 @@ from __future__ import annotations
 import contextlib
 import datetime as dt
 import hashlib
-import json
 import math
 import subprocess
 from collections.abc import Iterator, Mapping, Sequence
@@ -462,10 +461,9 @@ def load_controller(name: str, trim: Any, directory: Path | str | None = None
             f"no trained ANFIS controller {name!r}: {path} does not exist (train it with "
             f"`jsbcub anfis train {name}`; trained in {path.parent}: "
             f"{', '.join(have) if have else 'none'})")
-    try:
-        doc = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}: not valid JSON: {exc}") from exc
+    from ..schema import AnfisControllerFile, read_json, validate
+    doc = read_json(path, "ANFIS controller file")
+    validate(AnfisControllerFile, doc, path)     # keys, types, finite numbers: InputError
     models, fp, gains = _parse_controller(doc, spec, path)
     return ANFISController(spec, models, Features(float(trim.theta_rad), **fp), gains)
 
@@ -479,7 +477,9 @@ def build_anfis_loop(name: str, trim: Any) -> Loop:
 def _parse_controller(doc: Any, spec: ControllerSpec, path: Path
                       ) -> tuple[dict[str, ANFIS], dict[str, float], dict[str, float]]:
     def bad(msg: str) -> ValueError:
-        return ValueError(f"{path}: {msg}")
+        from ..errors import InputError
+        return InputError(f"{path}: {msg}; valid: a controller file written by `jsbcub anfis "
+                          f"train {spec.name}`")
 
     if not isinstance(doc, dict):
         raise bad("must hold a JSON object")
@@ -561,6 +561,31 @@ def _rel(path: Path) -> str:
         return str(path)
 
 
+MAX_EPOCHS = 10_000
+MAX_FLIGHTS = 1000
+MAX_FLIGHT_S = 3600.0
+
+
+def _check_sizes(epochs: Any, n_flights: Any, duration: Any) -> None:
+    """Bounded sizes before any flight or allocation (InputError naming the option)."""
+    from ..errors import InputError
+
+    def whole(v: Any) -> bool:
+        return isinstance(v, int) and not isinstance(v, bool)
+
+    if not whole(epochs) or not 0 <= epochs <= MAX_EPOCHS:
+        raise InputError(f"--epochs {epochs!r}; valid: an integer 0..{MAX_EPOCHS}")
+    if n_flights is not None and (not whole(n_flights) or not 2 <= n_flights <= MAX_FLIGHTS):
+        raise InputError(f"--flights {n_flights!r}; valid: an integer 2..{MAX_FLIGHTS} (at "
+                         f"least one training and one checking flight)")
+    if duration is not None and not (isinstance(duration, int | float)
+                                     and not isinstance(duration, bool)
+                                     and math.isfinite(duration)
+                                     and 0 < duration <= MAX_FLIGHT_S):
+        raise InputError(f"--duration {duration!r}; valid: seconds per flight in "
+                         f"(0, {MAX_FLIGHT_S:g}]")
+
+
 def train_controller(name: str, *, epochs: int = 30, seed: int = 1,
                      directory: Path | str | None = None, n_flights: int | None = None,
                      flight_duration_s: float | None = None, record: bool = False,
@@ -577,6 +602,7 @@ def train_controller(name: str, *, epochs: int = 30, seed: int = 1,
     from .data import Dataset, recipe, record_dataset
 
     spec = get_spec(name)
+    _check_sizes(epochs, n_flights, flight_duration_s)
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 100:
         raise ValueError(f"seed = {seed!r} must be an integer in [0, 100) (training "
                          f"turbulence seeds are 100000 + 1000 seed + flight)")

@@ -511,12 +511,14 @@ def record_dataset(name: str, seed: int = 1, *, n_flights: int | None = None,
     spec = get_spec(name)
     n_flights = spec.n_flights if n_flights is None else n_flights
     duration = spec.flight_duration_s if flight_duration_s is None else flight_duration_s
-    if isinstance(n_flights, bool) or not isinstance(n_flights, int) or n_flights < 2:
+    if isinstance(n_flights, bool) or not isinstance(n_flights, int) \
+            or not 2 <= n_flights <= 1000:
         raise ValueError(f"n_flights = {n_flights!r} must be an integer >= 2 (at least one "
-                         "training and one checking flight)")
+                         "training and one checking flight); valid: 2..1000")
     if not (isinstance(duration, int | float) and math.isfinite(duration)
-            and duration > LEAD_S + 1.0):
-        raise ValueError(f"flight_duration_s = {duration!r} must exceed {LEAD_S + 1.0} s")
+            and LEAD_S + 1.0 < duration <= 3600.0):
+        raise ValueError(f"flight_duration_s = {duration!r} must exceed {LEAD_S + 1.0} s; "
+                         f"valid: ({LEAD_S + 1.0:g}, 3600] s")
     if isinstance(log_every, bool) or not isinstance(log_every, int) or log_every < 1:
         raise ValueError(f"log_every = {log_every!r} must be an integer >= 1")
     gains = load_gains("classical")
