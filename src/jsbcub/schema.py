@@ -342,7 +342,7 @@ class EnvironmentTable(Strict):
     """[environment] of a scenario: jsbcub.environment.Environment.from_dict's dict."""
 
     wind: WindTable | None = None
-    gusts: Annotated[list[GustTable], Field(max_length=100)] = []
+    gusts: Annotated[list[GustTable], Field(max_length=100)] | None = []
     turbulence: Turbulence | None = None
     shear: ShearTable | None = None
 

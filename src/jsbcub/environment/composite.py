@@ -117,7 +117,11 @@ class Environment:
     def from_dict(cls, d: Mapping[str, Any]) -> Environment:
         """An Environment from a plain dict (the form of :meth:`describe`; missing keys mean
         none). Unknown keys, unknown turbulence models, negative intensities or scale
-        lengths and non-positive gust lengths raise ValueError naming them."""
+        lengths and non-positive gust lengths raise ValueError naming them. The dict is
+        first checked against the declared schema (jsbcub.schema.EnvironmentTable: keys,
+        types, finite numbers in physical ranges; jsbcub.errors.InputError)."""
+        from ..schema import EnvironmentTable, validate
+        validate(EnvironmentTable, dict(d) if isinstance(d, Mapping) else d, "environment")
         check_keys("environment", d, cls.KEYS)
         wind = d.get("wind")
         gusts = d.get("gusts") or ()
