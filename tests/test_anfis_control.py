@@ -125,7 +125,7 @@ def test_committed_pitch_model_imitates_its_teacher_to_round_off():
 
 def test_cli_trains_and_flies_pitch_on_a_small_budget(tmp_path, capsys):
     argv = ["anfis", "train", "pitch", "--epochs", "2", "--flights", "2", "--duration", "4",
-            "--models-dir", str(tmp_path), "--plots", str(tmp_path / "fig"), "--json"]
+            "--out", str(tmp_path), "--json"]
     assert main(argv) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["recorded"] and res["epochs"] == 2

@@ -95,10 +95,10 @@ def test_fly_cli_writes_log_plot_metrics_and_prints_json(tmp_path, capsys):
     assert d["scenario"] == "pitch_step" and d["diverged"] is False
     assert set(d["metrics"]["theta"]) == {"rise_time_s", "settling_time_s", "overshoot_pct",
                                           "peak_time_s", "rms_error", "itae"}
-    for f in ("flight.csv", "flight.png", "metrics.json"):
-        assert (tmp_path / "pitch_step" / f).stat().st_size > 0
-    header = (tmp_path / "pitch_step" / "flight.csv").read_text().splitlines()[0]
-    assert "wind_north_mps" in header and "ref_theta" in header
+    for f in ("flight.csv", "flight.png", "metrics.json", "provenance.json"):
+        assert (tmp_path / f).stat().st_size > 0                          # --out exactly
+    header = (tmp_path / "flight.csv").read_text().splitlines()[0].split(",")
+    assert "wind_n_mps" in header and "ref_theta_rad" in header
     assert math.isfinite(d["metrics"]["theta"]["itae"])
 
 

@@ -67,7 +67,8 @@ def test_tuning_killed_and_resumed_ends_as_an_uninterrupted_run(tmp_path):
     saved = json.loads((tmp_path / "a" / "tuned" / "pitch_pid.json").read_text())
     assert saved["provenance"]["seed"] == 3
     assert saved["provenance"]["budget"]["pop"] == 4
-    assert {"date", "git", "jsbcub", "objective", "ga_config"} <= set(saved["provenance"])
+    assert {"date", "git", "jsbcub", "objective", "ga_config", "versions", "command"} <= \
+        set(saved["provenance"])
     assert saved["verified_nonlinear"]["itae"] == pytest.approx(saved["best_cost"])
 
 
@@ -96,7 +97,7 @@ def test_bad_tuning_input_is_named_and_leaves_the_checkpoint_intact(tmp_path, ca
     ck = tmp_path / "run" / CHECKPOINT_NAME
     before = ck.read_bytes()
     rc = main(["tune", "pitch", "--resume", str(tmp_path / "run"), "--pop", "4", "--gens",
-               "2", "--seed", "3", "--quiet", "--out-dir", str(tmp_path / "tuned"), *argv])
+               "2", "--seed", "3", "--quiet", *argv])
     assert rc == 2
     assert match in capsys.readouterr().err
     assert ck.read_bytes() == before

@@ -100,4 +100,7 @@ def test_validate_doublets_json_contract(tmp_path, capsys):
     for c in d["cases"]:
         assert set(c) == {"surface", "amplitude_deg", "state", "nrmse"}
         assert c["surface"] in ("elevator", "aileron", "rudder")
-    assert (tmp_path / "doublets" / "doublet_elevator.png").stat().st_size > 0
+    assert (tmp_path / "doublet_elevator.png").stat().st_size > 0       # --out exactly
+    assert d["figures"] == ["doublet_elevator.png", "doublet_aileron.png",
+                            "doublet_rudder.png"]
+    assert json.loads((tmp_path / "summary.json").read_text())["provenance"]["git"]

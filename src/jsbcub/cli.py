@@ -1,7 +1,11 @@
 """Command line: `jsbcub trim|linearize|modes|main|validate|fly|build-aircraft|tune|compare|anfis`.
 
 Every command takes --airspeed (m/s, default 15) and --altitude (m, default 150); values are
-SI and radians. Without --json a readable table prints our value beside the thesis's.
+SI and radians. Without --json a readable table prints our value beside the thesis's; with
+--json one JSON object, which (like every JSON file a command writes) carries a
+`provenance` object: jsbcub version, git commit and dirty flag, dependency versions, the
+command line, scenario file hash and seeds (jsbcub.provenance). `--out DIR` is exactly the
+folder written; committed files (controllers/, aircraft/) change only with --install.
 """
 
 from __future__ import annotations
@@ -23,10 +27,26 @@ THESIS_TRIM = {"alpha_rad": math.radians(0.0142), "theta_rad": 0.0, "elevator_ra
                "throttle": 0.0142, "lift_n": 53.92, "drag_n": 2.688}
 
 
-def _common(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--airspeed", type=float, default=15.0, help="true airspeed, m/s")
-    p.add_argument("--altitude", type=float, default=150.0, help="altitude above MSL, m")
-    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+def _common(p: argparse.ArgumentParser, json_help: str = "print one JSON object (with "
+            "provenance) instead of the table") -> None:
+    from .cliargs import ALTITUDE_RANGE_M, airspeed, altitude
+    p.add_argument("--airspeed", type=airspeed, default=15.0,
+                   help="true airspeed of the trim point, m/s (default 15)")
+    p.add_argument("--altitude", type=altitude, default=150.0,
+                   help="altitude of the trim point above MSL, m (default 150; "
+                        f"{ALTITUDE_RANGE_M[0]:g}..{ALTITUDE_RANGE_M[1]:g})")
+    p.add_argument("--json", action="store_true", help=json_help)
+
+
+def _provenance(args: argparse.Namespace, **kw) -> dict:
+    """The provenance object of this command (jsbcub.provenance), its command line."""
+    from .cliargs import command_line
+    from .provenance import provenance
+    return provenance(command=command_line(args), **kw)
+
+
+def _print_json(args: argparse.Namespace, obj: dict) -> None:
+    print(json.dumps(obj | {"provenance": _provenance(args)}, indent=2))
 
 
 def _trimmed(args: argparse.Namespace):
@@ -95,7 +115,10 @@ def modes_table(ma) -> str:
 
 def cmd_trim(args: argparse.Namespace) -> int:
     _, tr = _trimmed(args)
-    print(json.dumps(trim_json(tr), indent=2) if args.json else trim_table(tr))
+    if args.json:
+        _print_json(args, trim_json(tr))
+    else:
+        print(trim_table(tr))
     return 0
 
 
@@ -104,7 +127,7 @@ def cmd_linearize(args: argparse.Namespace) -> int:
     sim, tr = _trimmed(args)
     lin = linearize(sim, tr)
     if args.json:
-        print(json.dumps(lin.to_dict(), indent=2))
+        _print_json(args, lin.to_dict())
         return 0
     np.set_printoptions(precision=4, suppress=True, linewidth=140)
     for name in ("longitudinal", "lateral"):
@@ -121,56 +144,75 @@ def cmd_modes(args: argparse.Namespace) -> int:
     from .modes import analyse_modes
     sim, tr = _trimmed(args)
     ma = analyse_modes(linearize(sim, tr))
-    print(json.dumps(ma.to_dict(), indent=2) if args.json else modes_table(ma))
+    if args.json:
+        _print_json(args, ma.to_dict())
+    else:
+        print(modes_table(ma))
     return 0
 
 
 def cmd_main(args: argparse.Namespace) -> int:
-    """Trim, linearize, modes against the thesis, then 60 s of free flight logged."""
+    """Trim, linearize, modes against the thesis, then a free flight logged to exactly
+    --out: free_flight.csv, free_flight.png, summary.json, provenance.json (all or none)."""
     from .flight import fly
-    from .io import write_json
+    from .io import check_out_dir, output_set, write_json
     from .linearize import linearize
     from .modes import analyse_modes
-    out = Path(args.out)
+    from .provenance import write_provenance
+    out = check_out_dir(args.out)
     sim, tr = _trimmed(args)
-    print(f"== trim at {args.airspeed:g} m/s, {args.altitude:g} m ==")
-    print(trim_table(tr))
     lin = linearize(sim, tr)
     ma = analyse_modes(lin)
-    print("\n== modes ==")
-    print(modes_table(ma))
+    if not args.json:
+        print(f"== trim at {args.airspeed:g} m/s, {args.altitude:g} m ==")
+        print(trim_table(tr))
+        print("\n== modes ==")
+        print(modes_table(ma))
     t0 = time.perf_counter()
     log = fly(sim, args.duration, log_every=6)
     wall = time.perf_counter() - t0
     alt = log.signal("altitude_m")
     vt = log.signal("airspeed_mps")
+    prov = _provenance(args, extra={"wall_s": wall})
     summary = {"trim": trim_json(tr), "modes": ma.to_dict(),
-               "free_flight": {"duration_s": args.duration, "wall_s": wall,
+               "free_flight": {"duration_s": args.duration,
                                "altitude_dev_m": float(np.max(np.abs(alt - alt[0]))),
-                               "airspeed_dev_mps": float(np.max(np.abs(vt - vt[0])))}}
-    log.to_csv(out / "free_flight.csv")
-    log.plot(out / "free_flight.png", f"Free flight from trim, {args.airspeed:g} m/s, "
-             f"{args.altitude:g} m")
-    write_json(out / "summary.json", summary)
+                               "airspeed_dev_mps": float(np.max(np.abs(vt - vt[0])))},
+               "files": ["free_flight.csv", "free_flight.png", "summary.json",
+                         "provenance.json"],
+               "provenance": prov}
+    with output_set(out) as stage:
+        log.to_csv(stage / "free_flight.csv")
+        log.plot(stage / "free_flight.png", f"Free flight from trim, {args.airspeed:g} m/s, "
+                 f"{args.altitude:g} m")
+        write_json(stage / "summary.json", summary)
+        write_provenance(stage, prov)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 0
     ff = summary["free_flight"]
     print(f"\n== {args.duration:g} s free flight from trim (in {wall:.2f} s wall) ==")
     print(f"max |altitude - trim| {ff['altitude_dev_m']:.3f} m, "
           f"max |airspeed - trim| {ff['airspeed_dev_mps']:.4f} m/s")
     print(f"wrote {out / 'free_flight.csv'}, {out / 'free_flight.png'}, "
-          f"{out / 'summary.json'}")
+          f"{out / 'summary.json'}, {out / 'provenance.json'}")
     return 0
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
-    """Open-loop validation figure groups (thesis sec. 4.3, Appendix B, Fig. 4.3)."""
+    """Open-loop validation figure groups (thesis sec. 4.3, Appendix B, Fig. 4.3), written
+    to exactly --out (default out/validate/GROUP)."""
     from . import reports
+    from .io import check_out_dir
+    out = check_out_dir(args.out if args.out is not None else Path("out/validate") / args.group)
+    prov = _provenance(args)
     if args.group == "doublets":
-        summary = reports.validate_doublets(args.out, args.airspeed, args.altitude)
+        summary = reports.validate_doublets(out, args.airspeed, args.altitude, provenance=prov)
     elif args.group == "modal":
-        summary = reports.validate_modal(args.out, args.airspeed, args.altitude)
+        summary = reports.validate_modal(out, args.airspeed, args.altitude, provenance=prov)
     else:
-        summary = reports.validate_envelope(args.out, workers=args.workers,
-                                            progress=not args.json)
+        summary = reports.validate_envelope(out, workers=args.workers,
+                                            progress=not args.json, provenance=prov)
     if args.json:
         print(json.dumps(summary, indent=2))
         return 0
@@ -187,23 +229,45 @@ def cmd_validate(args: argparse.Namespace) -> int:
             print(f"{r['response']:<44}{r['signal']:>6}  nrmse {r['nrmse']:.4f}")
     else:
         bad = [p for p in summary["points"] if not p["ok"]]
-        print(f"{len(summary['points'])} points in {summary['wall_s']:.1f} s on "
-              f"{summary['workers']} workers; {len(bad)} did not trim")
+        pv = summary["provenance"]
+        print(f"{len(summary['points'])} points in {pv['wall_s']:.1f} s on "
+              f"{pv['workers']} workers; {len(bad)} did not trim")
         for p in bad:
             print(f"  {p['airspeed_mps']:g} m/s, {p['altitude_m']:g} m: {p['reason']}")
-    print("wrote " + ", ".join(summary.get("figures", summary.get("files", []))))
+    print(f"wrote in {out}: " + ", ".join(summary.get("figures", summary.get("files", [])))
+          + ", summary.json, provenance.json")
     return 0
 
 
+def _default_out(base: str, name: str) -> Path:
+    """``base/name`` for a default output folder: `name` (a scenario's) must be one plain
+    folder name, so that nothing is written outside `base`."""
+    if not name or name in (".", "..") or Path(name).name != name or "\\" in name:
+        raise ValueError(f"scenario name {name!r} is not a plain folder name (letters, "
+                         f"digits, '_', '-', '.'); give --out DIR")
+    return Path(base) / name
+
+
 def cmd_fly(args: argparse.Namespace) -> int:
-    """Fly a scenario TOML: CSV log, plot and metrics JSON."""
+    """Fly a scenario TOML: flight.csv, flight.png, metrics.json, provenance.json in exactly
+    --out (default out/fly/SCENARIO_NAME; '' for none)."""
+    from .io import check_out_dir
     from .resources import resolve_scenario
     from .scenario import load_scenario, run_scenario
     sc = load_scenario(resolve_scenario(args.scenario))     # a bare name: a bundled one
-    out = Path(args.out) / sc.name if args.out else None
-    res = run_scenario(sc, out, turbulence=args.turbulence)
+    if args.out is None:
+        out = _default_out("out/fly", sc.name)
+    else:
+        out = Path(args.out) if args.out else None
+    if out is not None:
+        check_out_dir(out)
+    turb = False if args.turbulence is None else args.turbulence
+    seed = sc.seed if turb is True else (None if turb is False else turb)
+    src = Path(sc.source) if Path(sc.source).is_file() else None
+    prov = _provenance(args, scenario=src, seeds={"scenario": sc.seed, "turbulence": seed})
+    res = run_scenario(sc, out, turbulence=turb, provenance=prov)
     if args.json:
-        print(json.dumps(res, indent=2))
+        print(json.dumps(res | {"provenance": prov}, indent=2))
         return 0
     print(f"scenario {sc.name}: {'DIVERGED ' + res.get('error', '') if res['diverged'] else 'ok'}")
     for sig, m in res["metrics"].items():
@@ -213,67 +277,136 @@ def cmd_fly(args: argparse.Namespace) -> int:
         print(f"  decay {sig}: " + ", ".join(f"{k} {v:.4g}" for k, v in d.items()
                                              if v is not None))
     if out:
-        print(f"wrote {out}/flight.csv, flight.png, metrics.json")
+        print(f"wrote {out}/flight.csv, flight.png, metrics.json, provenance.json")
     return 0
+
+
+def _aircraft_dir() -> Path:
+    """The installed aircraft folder (aircraft/j3cub) that --install replaces files in."""
+    try:
+        from .resources import aircraft_dir
+        return Path(aircraft_dir()) / "j3cub"
+    except ImportError:
+        from .airframe import AIRCRAFT_DIR
+        return AIRCRAFT_DIR / "j3cub"
 
 
 def cmd_build_aircraft(args: argparse.Namespace) -> int:
-    from .airframe import AIRCRAFT_DIR, load_airframe, render_aircraft_xml
-    from .io import write_text
+    """Render j3cub.xml and the aircraft README's coefficient table from coefficients.toml
+    into exactly --out (default runs/aircraft); --install replaces them in aircraft/j3cub/."""
+    from .airframe import load_airframe, render_aircraft_xml
+    from .io import check_out_dir, output_set, write_text
+    from .provenance import write_provenance
+    out = check_out_dir(args.out)
+    installed = _aircraft_dir()
     a = load_airframe()
-    path = write_text(AIRCRAFT_DIR / "j3cub" / "j3cub.xml", render_aircraft_xml(a))
-    _update_readme_table(a)
-    print(f"wrote {path}")
+    xml = render_aircraft_xml(a)
+    readme = _readme_with_table(a, installed / "README.md")
+    with output_set(out) as stage:
+        write_text(stage / "j3cub.xml", xml)
+        write_text(stage / "README.md", readme)
+        write_provenance(stage, _provenance(args))
+    print(f"wrote {out / 'j3cub.xml'}, {out / 'README.md'}, {out / 'provenance.json'}")
+    if args.install:
+        with output_set(installed) as stage:
+            write_text(stage / "j3cub.xml", xml)
+            write_text(stage / "README.md", readme)
+        print(f"installed {installed / 'j3cub.xml'}, {installed / 'README.md'}")
     return 0
 
 
-def _update_readme_table(a) -> None:
-    from .airframe import AIRCRAFT_DIR, render_coefficient_table
-    from .io import write_text
-    readme = AIRCRAFT_DIR / "j3cub" / "README.md"
+def _readme_with_table(a, readme: Path) -> str:
+    """The aircraft README with its coefficient table (between the markers) re-rendered."""
+    from .airframe import render_coefficient_table
     begin, end = "<!-- coefficients:begin -->", "<!-- coefficients:end -->"
     text = readme.read_text() if readme.exists() else f"{begin}\n{end}\n"
     if begin not in text or end not in text:
         raise ValueError(f"{readme} lacks the markers {begin} ... {end}")
     head, rest = text.split(begin, 1)
     _, tail = rest.split(end, 1)
-    write_text(readme, head + begin + "\n" + render_coefficient_table(a) + end + tail)
+    return head + begin + "\n" + render_coefficient_table(a) + end + tail
+
+
+def _sub(sub, name: str, help_: str, description: str = "") -> argparse.ArgumentParser:
+    """A subcommand: `help_` in `jsbcub --help`, help and description in its own --help."""
+    return sub.add_parser(name, help=help_, description=(help_[0].upper() + help_[1:]
+                                                          + (". " + description
+                                                             if description else ".")),
+                          formatter_class=argparse.RawDescriptionHelpFormatter)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="jsbcub", description=__doc__.splitlines()[0])
-    sub = p.add_subparsers(dest="command", required=True)
-    for name, fn, help_ in (("trim", cmd_trim, "trim the nonlinear model"),
-                            ("linearize", cmd_linearize, "linear models at a trim point"),
-                            ("modes", cmd_modes, "the five modes against the thesis")):
-        sp = sub.add_parser(name, help=help_)
+    """The jsbcub argument parser (every subcommand's parser a jsbcub.cliargs.Parser)."""
+    from . import __version__
+    from .cliargs import Parser, add_turbulence, duration, int_at_least
+    p = Parser(prog="jsbcub", description=__doc__.split("\n\n")[0] + "\n\n"
+               + __doc__.split("\n\n")[1], formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--version", action="version", version=f"jsbcub {__version__}",
+                   help="print the version and exit")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, fn, help_, desc in (
+            ("trim", cmd_trim, "trim the nonlinear model at one airspeed and altitude",
+             "Prints alpha, theta, throttle, surfaces, lift, drag beside the thesis's "
+             "Table 3.2, and the residual accelerations."),
+            ("linearize", cmd_linearize, "linear models (A, B) at a trim point",
+             "The full 12-state model and its longitudinal and lateral parts (JSON with "
+             "--json)."),
+            ("modes", cmd_modes, "the five modes against the thesis",
+             "Eigenvalues, natural frequency, damping, period, time constant and phasor "
+             "eigenvectors of short period, phugoid, roll, spiral, Dutch roll.")):
+        sp = _sub(sub, name, help_, desc)
         _common(sp)
         sp.set_defaults(func=fn)
-    sp = sub.add_parser("main", help="trim, linearize, modes, then a logged free flight")
-    _common(sp)
-    sp.add_argument("--duration", type=float, default=60.0, help="free-flight time, s")
-    sp.add_argument("--out", default="out/main", help="output folder")
+    sp = _sub(sub, "main", "trim, linearize, modes, then a logged free flight",
+              "Writes free_flight.csv (units in the column names), free_flight.png, "
+              "summary.json and provenance.json into exactly --out, all or none.")
+    _common(sp, json_help="print the summary (trim, modes, free flight, provenance) as one "
+                          "JSON object instead of the tables")
+    sp.add_argument("--duration", type=duration, default=60.0,
+                    help="free-flight time, s (default 60)")
+    sp.add_argument("--out", default="out/main",
+                    help="output folder, exactly (default out/main)")
     sp.set_defaults(func=cmd_main)
-    sp = sub.add_parser("validate", help="linear vs nonlinear doublets, modal and impulse "
-                        "responses, envelope sweep")
-    sp.add_argument("group", choices=("doublets", "modal", "envelope"))
-    _common(sp)
-    sp.add_argument("--out", default="out/validate", help="output folder")
-    sp.add_argument("--workers", type=int, default=2, help="processes for the envelope")
+    sp = _sub(sub, "validate", "linear vs nonlinear doublets, modal and impulse responses, "
+              "envelope sweep",
+              "GROUP doublets: thesis Figs 4.11-4.35; modal: Appendix B; envelope: Fig. 4.3 "
+              "(trim and modes over 12-25 m/s x 0-1000 m). PNGs, summary.json and "
+              "provenance.json go into exactly --out.")
+    sp.add_argument("group", choices=("doublets", "modal", "envelope"), metavar="GROUP",
+                    help="doublets, modal or envelope")
+    _common(sp, json_help="print the summary JSON (with provenance) instead of the table")
+    sp.add_argument("--out", default=None,
+                    help="output folder, exactly (default out/validate/GROUP)")
+    sp.add_argument("--workers", type=int_at_least(1, 64, "processes"), default=2,
+                    help="processes for the envelope sweep (default 2)")
     sp.set_defaults(func=cmd_validate)
-    sp = sub.add_parser("fly", help="fly a scenario TOML (scripts/scenarios/*.toml)")
+    sp = _sub(sub, "fly", "fly a scenario TOML (scripts/scenarios/*.toml)",
+              "Trims, flies the scenario's autopilot and commands, prints the tracking "
+              "metrics; writes flight.csv, flight.png, metrics.json and provenance.json into "
+              "exactly --out.")
     sp.add_argument("scenario", help="scenario TOML file")
-    sp.add_argument("--out", default="out/fly", help="output folder ('' for none)")
-    sp.add_argument("--json", action="store_true", help="print the metrics JSON")
-    sp.add_argument("--turbulence", action="store_true",
-                    help="add seeded moderate Dryden turbulence (MIL-F-8785C: W20 = 30 kt)")
+    sp.add_argument("--out", default=None,
+                    help="output folder, exactly (default out/fly/SCENARIO_NAME; '' for "
+                         "no files)")
+    sp.add_argument("--json", action="store_true",
+                    help="print the metrics (with provenance) as one JSON object")
+    add_turbulence(sp, True, "the scenario's own seed")
     sp.set_defaults(func=cmd_fly)
-    sp = sub.add_parser("build-aircraft", help="render j3cub.xml from coefficients.toml")
+    sp = _sub(sub, "build-aircraft", "render j3cub.xml from coefficients.toml",
+              "Writes j3cub.xml, README.md (the aircraft README with its coefficient table "
+              "re-rendered) and provenance.json into exactly --out; the committed "
+              "aircraft/j3cub/ files change only with --install.")
+    sp.add_argument("--out", default="runs/aircraft",
+                    help="output folder, exactly (default runs/aircraft)")
+    sp.add_argument("--install", action="store_true",
+                    help="also replace aircraft/j3cub/j3cub.xml and README.md")
     sp.set_defaults(func=cmd_build_aircraft)
     from .tuning_cli import add_tuning_parsers
     add_tuning_parsers(sub)
     from .anfis.cli import add_anfis_parser
     add_anfis_parser(sub)
+    from .reproduce import add_reproduce_parser
+    add_reproduce_parser(sub)
     return p
 
 

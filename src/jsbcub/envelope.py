@@ -124,10 +124,14 @@ def _csv(points: list[dict]) -> str:
     return buf.getvalue()
 
 
-def save_envelope(points: list[dict], out_dir: Path | str) -> tuple[Path, Path]:
-    """Write envelope.json and envelope.csv atomically."""
+def save_envelope(points: list[dict], out_dir: Path | str,
+                  provenance: dict | None = None) -> tuple[Path, Path]:
+    """Write envelope.json (the points and their `provenance`) and envelope.csv
+    atomically."""
+    from .provenance import provenance as make_provenance
     out = Path(out_dir)
-    j = write_text(out / "envelope.json", json.dumps({"points": points}, indent=1) + "\n")
+    doc = {"points": points, "provenance": provenance or make_provenance()}
+    j = write_text(out / "envelope.json", json.dumps(doc, indent=1) + "\n")
     c = write_text(out / "envelope.csv", _csv(points))
     return j, c
 

@@ -3,8 +3,9 @@
 A :class:`FlightLog` holds, per sample: time (s), the 12 states, the pilot commands, the
 surface positions, air data (airspeed, alpha, beta, altitude, rpm, thrust), the wind JSBSim
 actually applied (NED, steady + gust + turbulence, m/s) with the rotational gust (body,
-rad/s), and the references of a closed-loop flight. It writes itself to CSV atomically and
-knows how to plot itself.
+rad/s), and the references of a closed-loop flight. It writes itself to CSV atomically, the
+unit in every column name (``t_s``, ``theta_rad``, ``q_radps``, ``cmd_elevator_delta_rad``,
+``ref_theta_rad``), and knows how to plot itself.
 
 A flight is driven by at most one of: `command(t, x)` (open loop, pilot commands added to
 the trim) or an autopilot with `references(t)`; an environment (:mod:`jsbcub.environment`)
@@ -24,13 +25,36 @@ import numpy as np
 
 from .io import atomic_write
 from .sim import Simulator
-from .state import INPUT_NAMES, STATE_NAMES
+from .state import INPUT_COLUMNS, INPUT_NAMES, STATE_COLUMNS, STATE_NAMES
 
-__all__ = ["FlightLog", "fly", "AIR_NAMES", "WIND_NAMES"]
+__all__ = ["FlightLog", "fly", "AIR_NAMES", "WIND_NAMES", "REF_UNITS", "TIME_COLUMN",
+           "CMD_COLUMNS", "POS_COLUMNS", "ref_column"]
 
-AIR_NAMES = ("airspeed_mps", "alpha_rad", "beta_rad", "altitude_m", "rpm", "thrust_n")
-WIND_NAMES = ("wind_north_mps", "wind_east_mps", "wind_down_mps", "gust_p_radps",
-              "gust_q_radps", "gust_r_radps")
+TIME_COLUMN = "t_s"
+#: Pilot commands: increments from the trim (the FCS adds the trim offsets).
+CMD_COLUMNS = tuple(f"cmd_{n}_delta_{c.rsplit('_', 1)[1]}"
+                    for n, c in zip(INPUT_NAMES, INPUT_COLUMNS, strict=True))
+#: Actuator positions, absolute (throttle 0..1, surfaces rad).
+POS_COLUMNS = tuple(f"pos_{c}" for c in INPUT_COLUMNS)
+AIR_NAMES = ("airspeed_mps", "alpha_rad", "beta_rad", "altitude_m", "propeller_rpm",
+             "thrust_n")
+WIND_NAMES = ("wind_n_mps", "wind_e_mps", "wind_d_mps", "gust_p_radps", "gust_q_radps",
+              "gust_r_radps")
+#: Unit suffix of each reference signal's column (``ref_theta_rad``).
+REF_UNITS = {"theta": "rad", "altitude": "m", "airspeed": "mps", "heading": "rad",
+             "phi": "rad", "beta": "rad", "gamma": "rad", "psi": "rad"}
+# names of earlier versions and the bare state names, still accepted by FlightLog.signal
+_ALIASES = {"time_s": TIME_COLUMN, "rpm": "propeller_rpm", "wind_north_mps": "wind_n_mps",
+            "wind_east_mps": "wind_e_mps", "wind_down_mps": "wind_d_mps",
+            **dict(zip(STATE_NAMES, STATE_COLUMNS, strict=True)),
+            **{f"cmd_{n}": c for n, c in zip(INPUT_NAMES, CMD_COLUMNS, strict=True)},
+            **{f"pos_{n}": c for n, c in zip(INPUT_NAMES, POS_COLUMNS, strict=True)}}
+
+
+def ref_column(key: str) -> str:
+    """The column of reference `key` (a scenario signal): ``ref_<key>_<unit>``."""
+    unit = REF_UNITS.get(key)
+    return f"ref_{key}_{unit}" if unit else f"ref_{key}"
 
 
 @dataclass
@@ -47,29 +71,32 @@ class FlightLog:
     meta: dict = field(default_factory=dict)
 
     def signal(self, name: str) -> np.ndarray:
-        """One logged signal by name (state, `cmd_<input>`, `pos_<input>` or air data)."""
-        if name in STATE_NAMES:
-            return self.states[:, STATE_NAMES.index(name)]
-        if name in AIR_NAMES:
-            return self.air[:, AIR_NAMES.index(name)]
-        if name in WIND_NAMES and self.wind is not None:
-            return self.wind[:, WIND_NAMES.index(name)]
-        if name.startswith("ref_") and name[4:] in self.references:
-            return self.references[name[4:]]
-        for prefix, arr in (("cmd_", self.commands), ("pos_", self.surfaces)):
-            if name.startswith(prefix) and name[len(prefix):] in INPUT_NAMES:
-                return arr[:, INPUT_NAMES.index(name[len(prefix):])]
+        """One logged signal by its column name (:attr:`columns`: ``theta_rad``,
+        ``cmd_elevator_delta_rad``, ``ref_theta_rad``, ...) or its short name (a state
+        ``theta``, ``cmd_elevator``, ``pos_elevator``, ``ref_theta``)."""
+        name = _ALIASES.get(name, name)
+        if name == TIME_COLUMN:
+            return self.time_s
+        for cols, arr in ((STATE_COLUMNS, self.states), (CMD_COLUMNS, self.commands),
+                          (POS_COLUMNS, self.surfaces), (AIR_NAMES, self.air),
+                          (WIND_NAMES if self.wind is not None else (), self.wind)):
+            if name in cols:
+                return arr[:, cols.index(name)]
+        for k, v in self.references.items():
+            if name in (ref_column(k), f"ref_{k}"):
+                return v
         raise KeyError(f"unknown signal {name!r}; valid: {', '.join(self.columns[1:])}")
 
     @property
     def columns(self) -> list[str]:
-        return (["time_s", *STATE_NAMES, *(f"cmd_{n}" for n in INPUT_NAMES),
-                 *(f"pos_{n}" for n in INPUT_NAMES), *AIR_NAMES,
+        """The CSV header: every name carries its unit (``_m``, ``_mps``, ``_rad``,
+        ``_radps``, ``_n``, ``_rpm``, ``_frac`` for the throttle fraction)."""
+        return ([TIME_COLUMN, *STATE_COLUMNS, *CMD_COLUMNS, *POS_COLUMNS, *AIR_NAMES,
                  *(WIND_NAMES if self.wind is not None else ()),
-                 *(f"ref_{k}" for k in self.references)])
+                 *(ref_column(k) for k in self.references)])
 
     def to_csv(self, path: Path | str) -> Path:
-        """Write the log as CSV (header = column names with SI units implied)."""
+        """Write the log as CSV (header: :attr:`columns`, units in the names)."""
         parts = [self.time_s, self.states, self.commands, self.surfaces, self.air]
         if self.wind is not None:
             parts.append(self.wind)

@@ -36,13 +36,15 @@ def plot_flight(log: FlightLog, path: Path | str, title: str = "") -> Path:
         (("airspeed_mps", 1, "V [m/s]"),),
         (("altitude_m", 1, "h [m]"),),
         (("alpha_rad", deg, "alpha [deg]"), ("beta_rad", deg, "beta [deg]")),
-        (("u", 1, "u [m/s]"), ("w", 1, "w [m/s]")),
-        (("theta", deg, "theta [deg]"), ("q", deg, "q [deg/s]")),
-        (("phi", deg, "phi [deg]"), ("p", deg, "p [deg/s]"), ("r", deg, "r [deg/s]")),
-        (("psi", deg, "psi [deg]"),),
-        (("pos_elevator", deg, "elevator [deg]"), ("pos_aileron", deg, "aileron [deg]"),
-         ("pos_rudder", deg, "rudder [deg]")),
-        (("pos_throttle", 1, "throttle [-]"),),
+        (("u_mps", 1, "u [m/s]"), ("w_mps", 1, "w [m/s]")),
+        (("theta_rad", deg, "theta [deg]"), ("q_radps", deg, "q [deg/s]")),
+        (("phi_rad", deg, "phi [deg]"), ("p_radps", deg, "p [deg/s]"),
+         ("r_radps", deg, "r [deg/s]")),
+        (("psi_rad", deg, "psi [deg]"),),
+        (("pos_elevator_rad", deg, "elevator [deg]"), ("pos_aileron_rad", deg,
+                                                       "aileron [deg]"),
+         ("pos_rudder_rad", deg, "rudder [deg]")),
+        (("pos_throttle_frac", 1, "throttle [-]"),),
     ]
     for a, panel in zip(ax.flat, panels, strict=True):
         for name, k, label in panel:

@@ -1,7 +1,9 @@
 """Validation reports: run a thesis figure group, write its PNGs and a JSON summary.
 
-Each function returns the JSON-ready summary that `jsbcub validate ... --json` prints, and
-writes `<out>/<group>/...png` plus `<out>/<group>/summary.json`.
+Each function returns the JSON-ready summary that `jsbcub validate ... --json` prints
+(with its `provenance`), and writes into exactly `out` the PNGs, summary.json and
+provenance.json, all or none (jsbcub.io.output_set). File names in the summary are relative
+to `out`; wall times are in the provenance.
 """
 
 from __future__ import annotations
@@ -9,8 +11,9 @@ from __future__ import annotations
 import math
 import time
 from pathlib import Path
+from typing import Any
 
-from .io import write_json
+from .io import output_set, write_json
 
 __all__ = ["validate_doublets", "validate_modal", "validate_envelope"]
 
@@ -30,12 +33,20 @@ def _finite(x: float) -> float | None:
     return x if math.isfinite(x) else None
 
 
-def validate_doublets(out: Path | str, airspeed: float = 15.0, altitude: float = 150.0
-                      ) -> dict:
+def _write(stage: Path, summary: dict, prov: dict[str, Any] | None) -> dict:
+    from .provenance import provenance, write_provenance
+    summary["provenance"] = prov = dict(prov or provenance())
+    write_json(stage / "summary.json", summary)
+    write_provenance(stage, prov)
+    return summary
+
+
+def validate_doublets(out: Path | str, airspeed: float = 15.0, altitude: float = 150.0,
+                      provenance: dict[str, Any] | None = None) -> dict:
     """Figs 4.11-4.35: elevator, aileron, rudder doublets of 1, 5, 10 deg, 10 s."""
     from .plots import plot_doublets
     from .validation import run_doublets
-    out = Path(out) / "doublets"
+    out = Path(out)
     sim, tr, lin, _ = _reference(airspeed, altitude)
     cases = run_doublets(sim, tr, lin)
     rows = []
@@ -43,48 +54,52 @@ def validate_doublets(out: Path | str, airspeed: float = 15.0, altitude: float =
         for s, e in c.error().items():
             rows.append({"surface": c.surface, "amplitude_deg": c.amplitude_deg, "state": s,
                          "nrmse": _finite(e)})
-    figs = [str(plot_doublets(cases, s, out / f"doublet_{s}.png"))
-            for s in ("elevator", "aileron", "rudder")]
-    summary = {"airspeed_mps": airspeed, "altitude_m": altitude, "cases": rows,
-               "figures": figs, "doublet": {"start_s": 0.5, "half_period_s": 0.5,
-                                            "duration_s": 10.0}}
-    write_json(out / "summary.json", summary)
-    return summary
+    with output_set(out) as stage:
+        figs = [plot_doublets(cases, s, stage / f"doublet_{s}.png").name
+                for s in ("elevator", "aileron", "rudder")]
+        summary = {"airspeed_mps": airspeed, "altitude_m": altitude, "cases": rows,
+                   "figures": figs, "doublet": {"start_s": 0.5, "half_period_s": 0.5,
+                                                "duration_s": 10.0}}
+        return _write(stage, summary, provenance)
 
 
-def validate_modal(out: Path | str, airspeed: float = 15.0, altitude: float = 150.0) -> dict:
+def validate_modal(out: Path | str, airspeed: float = 15.0, altitude: float = 150.0,
+                   provenance: dict[str, Any] | None = None) -> dict:
     """Appendix B: pure short-period/phugoid motions, impulse responses (20 s, 600 s) and
     lateral pulses, linear beside nonlinear."""
     from .plots import plot_response_pair
     from .validation import impulse_responses, lateral_pulses, modal_responses
-    out = Path(out) / "modal"
+    out = Path(out)
     sim, tr, lin, ma = _reference(airspeed, altitude)
     pairs = (modal_responses(sim, tr, lin, ma) + impulse_responses(sim, tr, lin)
              + lateral_pulses(sim, tr, lin))
     rows, figs = [], []
-    for p in pairs:
-        slug = "".join(ch if ch.isalnum() else "_" for ch in p.name).strip("_")
-        figs.append(str(plot_response_pair(p, out / f"{slug}.png")))
-        for s, e in p.error().items():
-            rows.append({"response": p.name, "signal": s, "nrmse": _finite(e)})
-    summary = {"airspeed_mps": airspeed, "altitude_m": altitude, "responses": rows,
-               "figures": figs}
-    write_json(out / "summary.json", summary)
-    return summary
+    with output_set(out) as stage:
+        for p in pairs:
+            slug = "".join(ch if ch.isalnum() else "_" for ch in p.name).strip("_")
+            figs.append(plot_response_pair(p, stage / f"{slug}.png").name)
+            for s, e in p.error().items():
+                rows.append({"response": p.name, "signal": s, "nrmse": _finite(e)})
+        summary = {"airspeed_mps": airspeed, "altitude_m": altitude, "responses": rows,
+                   "figures": figs}
+        return _write(stage, summary, provenance)
 
 
-def validate_envelope(out: Path | str, workers: int = 2, progress: bool = True) -> dict:
+def validate_envelope(out: Path | str, workers: int = 2, progress: bool = True,
+                      provenance: dict[str, Any] | None = None) -> dict:
     """Fig 4.3: trim and modes over 12-25 m/s x 0-1000 m (6 x 5 points)."""
     from .envelope import plot_envelope, save_envelope, sweep
-    out = Path(out) / "envelope"
+    from .provenance import provenance as make_provenance
+    out = Path(out)
     t0 = time.perf_counter()
     points = sweep(workers=workers, progress=progress)
-    wall = time.perf_counter() - t0
-    j, c = save_envelope(points, out)
-    fig = plot_envelope(points, out / "envelope_modes.png")
-    summary = {"points": [{k: p[k] for k in ("airspeed_mps", "altitude_m", "ok", "reason")}
-                          | ({"modes": p["modes"]} if p["ok"] else {}) for p in points],
-               "wall_s": wall, "workers": workers,
-               "files": [str(j), str(c), str(fig)]}
-    write_json(out / "summary.json", summary)
-    return summary
+    prov = dict(provenance or make_provenance()) | {"wall_s": time.perf_counter() - t0,
+                                                    "workers": workers}
+    with output_set(out) as stage:
+        j, c = save_envelope(points, stage, provenance=prov)
+        fig = plot_envelope(points, stage / "envelope_modes.png")
+        summary = {"points": [{k: p[k] for k in ("airspeed_mps", "altitude_m", "ok",
+                                                 "reason")}
+                              | ({"modes": p["modes"]} if p["ok"] else {}) for p in points],
+                   "files": [j.name, c.name, fig.name]}
+        return _write(stage, summary, prov)

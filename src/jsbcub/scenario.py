@@ -274,9 +274,17 @@ def build_autopilot(loops: list[str], gains: str, tr) -> Autopilot:
 
 
 def run_scenario(sc: Scenario, out_dir: Path | str | None = None,
-                 turbulence: bool = False, on_divergence: str = "raise") -> dict:
-    """Trim, set the initial condition, fly the scenario; write CSV, PNG and metrics JSON
-    to out_dir (if given) and return the metrics dict.
+                 turbulence: bool | int = False,
+                 provenance: dict[str, Any] | None = None,
+                 on_divergence: str = "raise") -> dict:
+    """Trim, set the initial condition, fly the scenario and return the metrics dict.
+
+    turbulence: False, the scenario's environment as written; True, MIL-F-8785C moderate
+    Dryden turbulence with the scenario's seed; an int, with that seed (a scenario that
+    defines its own turbulence keeps it). out_dir: exactly this folder receives
+    flight.csv, flight.png, metrics.json (the metrics with `provenance`) and
+    provenance.json, all or none (:func:`jsbcub.io.output_set`); `provenance` defaults to
+    :func:`jsbcub.provenance.provenance` of this scenario and its seeds.
 
     on_divergence: "raise" (default) -- a flight whose state goes non-finite raises
     jsbcub.errors.DivergenceError naming the scenario, the time and the states (exit code 3
@@ -284,7 +292,7 @@ def run_scenario(sc: Scenario, out_dir: Path | str | None = None,
     ``diverged`` true and its ``error`` (and writes metrics.json), for surveys that fly
     many cases."""
     from .flight import fly
-    from .io import write_json
+    from .io import output_set, write_json
     from .metrics import step_metrics, tracking_metrics
     from .sim import SimulationDiverged, Simulator
     from .trim import trim
@@ -325,14 +333,34 @@ def run_scenario(sc: Scenario, out_dir: Path | str | None = None,
 
     env = None
     env_cfg = dict(sc.environment)
-    if turbulence:       # MIL-F-8785C moderate: wind at 20 ft of 30 kt
+    turb_seed = None
+    if turbulence is not False:      # MIL-F-8785C moderate: wind at 20 ft of 30 kt
+        turb_seed = sc.seed if turbulence is True else int(turbulence)
         env_cfg.setdefault("turbulence", {"model": "dryden", "w20_mps": MODERATE_W20_MPS,
-                                          "seed": sc.seed})
+                                          "seed": turb_seed})
     if env_cfg:
         from .environment import Environment
         env = Environment.from_dict(env_cfg)
     result: dict[str, Any] = {"scenario": sc.name, "diverged": False, "metrics": {},
-                              "seed": sc.seed, "turbulence": turbulence}
+                              "seed": sc.seed, "turbulence": turb_seed is not None,
+                              "turbulence_seed": turb_seed}
+
+    def write(log: Any = None) -> None:
+        if not out_dir:
+            return
+        prov = provenance
+        if prov is None:
+            from .provenance import provenance as make_provenance
+            src = Path(sc.source) if sc.source and Path(sc.source).is_file() else None
+            prov = make_provenance(scenario=src, seeds={"scenario": sc.seed,
+                                                        "turbulence": turb_seed})
+        from .provenance import write_provenance
+        with output_set(out_dir) as stage:
+            if log is not None:
+                log.to_csv(stage / "flight.csv")
+                log.plot(stage / "flight.png", sc.name)
+            write_json(stage / "metrics.json", result | {"provenance": prov})
+            write_provenance(stage, prov)
     try:
         log = fly(sim, sc.duration_s, log_every=2, environment=env,
                   autopilot=ap, references=refs if ap else None)
@@ -343,14 +371,13 @@ def run_scenario(sc: Scenario, out_dir: Path | str | None = None,
                                   f"its flight is not (exit code 3)", e.time_s,
                                   e.states) from None
         result.update(diverged=True, error=str(e))
-        if out_dir:
-            write_json(Path(out_dir) / "metrics.json", result)
+        write()
         return result
-    sig_of = {"theta": "theta", "altitude": "altitude_m", "airspeed": "airspeed_mps",
-              "heading": "psi", "phi": "phi", "beta": "beta_rad", "gamma": None}
+    sig_of = {"theta": "theta_rad", "altitude": "altitude_m", "airspeed": "airspeed_mps",
+              "heading": "psi_rad", "phi": "phi_rad", "beta": "beta_rad", "gamma": None}
     t = log.time_s
     for s in sc.track:
-        y = log.signal(sig_of[s]) if sig_of[s] else log.signal("theta") - log.signal(
+        y = log.signal(sig_of[s]) if sig_of[s] else log.signal("theta_rad") - log.signal(
             "alpha_rad")
         ref = log.references.get(s, np.full_like(t, base[s]))
         m = tracking_metrics(t, ref, y)
@@ -370,14 +397,10 @@ def run_scenario(sc: Scenario, out_dir: Path | str | None = None,
     if sc.model_following:
         from .schedule import model_following_error
         result["pitch_model_following_rms_rad"] = model_following_error(
-            t, log.signal("ref_theta"), log.signal("theta"))
+            t, log.signal("ref_theta_rad"), log.signal("theta_rad"))
     result["max_abs_beta_deg"] = float(np.degrees(np.max(np.abs(log.signal("beta_rad")))))
     result["max_alpha_deg"] = float(np.degrees(np.max(log.signal("alpha_rad"))))
-    if out_dir:
-        out = Path(out_dir)
-        log.to_csv(out / "flight.csv")
-        log.plot(out / "flight.png", sc.name)
-        write_json(out / "metrics.json", result)
+    write(log)
     return result
 
 

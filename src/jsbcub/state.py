@@ -9,7 +9,9 @@ Inputs u (4):               [throttle, elevator, aileron, rudder]
   throttle 0..1; surfaces in rad, positive elevator/aileron/rudder giving a negative
   pitching/rolling/yawing moment (thesis sec. 2.3).
 
-Trim, linearization, logging and plotting all index through these tuples.
+Trim, linearization, logging and plotting all index through these tuples. Logged columns
+carry their unit in the name (:func:`column_name`): ``theta_rad``, ``u_mps``, ``q_radps``,
+``x_n_m``; the throttle, a fraction 0..1, ``throttle_frac``.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from dataclasses import dataclass
 
 __all__ = ["Signal", "STATES", "INPUTS", "STATE_NAMES", "INPUT_NAMES", "state_index",
            "input_index", "LONGITUDINAL_STATES", "LONGITUDINAL_INPUTS", "LATERAL_STATES",
-           "LATERAL_INPUTS"]
+           "LATERAL_INPUTS", "UNIT_SUFFIX", "column_name", "STATE_COLUMNS", "INPUT_COLUMNS"]
 
 
 @dataclass(frozen=True)
@@ -54,6 +56,18 @@ INPUTS: tuple[Signal, ...] = (
 
 STATE_NAMES: tuple[str, ...] = tuple(s.name for s in STATES)
 INPUT_NAMES: tuple[str, ...] = tuple(s.name for s in INPUTS)
+
+#: Unit -> the suffix a column name carries (ASCII, no slashes).
+UNIT_SUFFIX = {"m": "m", "m/s": "mps", "rad": "rad", "rad/s": "radps", "-": "frac"}
+
+
+def column_name(sig: Signal) -> str:
+    """The log column of a signal: lower-case name and unit suffix (``theta_rad``)."""
+    return f"{sig.name.lower()}_{UNIT_SUFFIX[sig.unit]}"
+
+
+STATE_COLUMNS: tuple[str, ...] = tuple(column_name(s) for s in STATES)
+INPUT_COLUMNS: tuple[str, ...] = tuple(column_name(s) for s in INPUTS)
 
 LONGITUDINAL_STATES = ("u", "w", "q", "theta")
 LONGITUDINAL_INPUTS = ("elevator", "throttle")

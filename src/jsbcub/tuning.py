@@ -505,13 +505,18 @@ def _operator_sets() -> Mapping[str, tuple]:
 
 
 def _git_rev() -> str:
-    import subprocess
+    """The source tree's commit (jsbcub.provenance.git_info), "unknown" outside a checkout."""
+    from .provenance import git_info
+    return str(git_info()["commit"])
+
+
+def installed_tuned_dir() -> Path:
+    """The tuned-controller folder `--install` writes (controllers/tuned of the data root)."""
     try:
-        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
-                             text=True, check=False, cwd=Path(__file__).resolve().parent)
-        return out.stdout.strip() or "unknown"
-    except OSError:
-        return "unknown"
+        from .resources import controllers_dir
+        return Path(controllers_dir()) / "tuned"
+    except ImportError:
+        return TUNED_DIR
 
 
 LOOP_BOUNDS: Mapping[str, tuple[tuple[float, float], ...]] = {
@@ -613,16 +618,22 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
                objective: str = "itae", bounds: str | Sequence[float] | None = None,
                operators: str = "gaot", workers: int = 2, scheduler: str | None = None,
                backend: str | None = None, run_dir: Path | str | None = None,
-               resume: bool = False, out_dir: Path | str = TUNED_DIR,
+               resume: bool = False, out_dir: Path | str | None = None,
                progress: bool = True, stop_after: int | None = None,
-               scheduler_timeout_s: float = 10.0, tune_scaling: bool = False
-               ) -> dict[str, Any]:
+               scheduler_timeout_s: float = 10.0, tune_scaling: bool = False,
+               install: bool = False, command: str | None = None) -> dict[str, Any]:
     """GA-tune the (Kp, Ki, Kd) of a `kind` controller on `axis` on JSBSim, checkpointing
-    every generation in `run_dir`; with `resume` continue the run checkpointed there.
+    every generation in `run_dir` (default ``runs/tune/<axis>_<kind>_seed<seed>``); with
+    `resume` continue the run checkpointed there.
 
     Every input is checked (config, loop, controller, backend and its scheduler) before a
-    checkpoint is touched. A completed run is verified on the step and doublet and written
-    to ``out_dir/<axis>_<kind>.json`` with provenance; returns that record.
+    checkpoint is touched. Each session writes ``history.csv`` (plain numbers),
+    ``history.png`` and ``provenance.json`` into `run_dir`; a completed run is verified on
+    the step and doublet and written to ``out_dir/<axis>_<kind>.json`` (default `out_dir`:
+    `run_dir`, exactly) with its provenance; each folder's files all or none
+    (:func:`jsbcub.io.output_set`). Only ``install=True`` also writes the record to the
+    committed ``controllers/tuned/<axis>_<kind>.json`` (:func:`installed_tuned_dir`).
+    `command`: the command line for the provenance (default sys.argv). Returns the record.
 
     tune_scaling: a fuzzy PID's K1, K2 become genes 4 and 5 (default: the thesis's three
     genes, K1 K2 hand-set by :func:`default_fuzzy_scaling`). Measured on the pitch loop: the
@@ -630,13 +641,12 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
     so that any error rate above 0.2 rad/s saturates the FIS input; in moderate turbulence
     the adaptation then chases the gusts (ITAE 0.153 against our classic PID's 0.022, seed
     12). Tuned in calm air, the hand-set scaling is the robust choice."""
-    import datetime as _dt
     import time
 
-    from . import __version__
     from .ga import GeneticAlgorithm
     from .ga import resume as ga_resume
-    from .io import write_json, write_text
+    from .io import check_out_dir, output_set, write_json, write_text
+    from .provenance import provenance, write_provenance
     cfg = tuning_config(axis, kind, pop=pop, gens=gens, seed=seed, objective=objective,
                         bounds=bounds, operators=operators, tune_scaling=tune_scaling)
     ax = AXES[axis]
@@ -653,10 +663,11 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
     if not resume and (run_dir / "ga_checkpoint.json").is_file():
         from .ga import CheckpointError
         raise CheckpointError(f"{run_dir / 'ga_checkpoint.json'} exists: pass --resume "
-                              f"{run_dir} to continue it, or choose another --run-dir")
+                              f"{run_dir} to continue it, or choose another --out")
     t0 = time.perf_counter()
     if not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    out_dir = check_out_dir(run_dir if out_dir is None else out_dir)
     ev, backend_used = make_axis_evaluator(cost, workers, scheduler, backend,
                                            scheduler_timeout_s)
     with ev:
@@ -669,10 +680,9 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
     wall = time.perf_counter() - t0
     h = res.history
     lines = ["generation,evaluations,best_cost,mean_cost"]
-    lines += [f"{int(g)},{int(e)},{b!r},{m!r}" for g, e, b, m in
+    # repr of a Python float: the shortest text that reads back to the same double
+    lines += [f"{int(g)},{int(e)},{float(b)!r},{float(m)!r}" for g, e, b, m in
               zip(h.generation, h.evaluations, h.best_cost, h.mean_cost, strict=True)]
-    write_text(run_dir / "history.csv", "\n".join(lines) + "\n")
-    res.plot(run_dir / "history.png", f"GA {kind} on the {axis} loop (seed {seed})")
     if tune_scaling:
         k1, k2 = float(res.x[3]), float(res.x[4])
     spec = ControllerSpec(f"{kind.replace('-', '_')}_ga" if kind == "fuzzy-pid" else "ga_pid",
@@ -685,7 +695,7 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
         "completed": res.completed,
         "generation": res.generation,
         "evaluations": res.n_evaluations,
-        "provenance": {
+        "provenance": provenance(command=command, seeds={"ga": seed}, extra={
             "made_by": f"jsbcub tune {axis} --controller {kind}",
             "seed": seed, "objective": objective, "operators": operators,
             "bounds": "loop" if bounds is None else bounds,
@@ -695,11 +705,23 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
             "test": f"{STEP_RAD} rad step of the {ax.signal} reference, {STEP_S} s, "
                     f"JSBSim at 15 m/s, 150 m (jsbcub.tuning.AxisCost)",
             "backend": backend_used, "workers": workers, "wall_s_this_session": wall,
-            "date": _dt.date.today().isoformat(), "jsbcub": __version__, "git": _git_rev(),
             "run_dir": str(run_dir),
-        },
+        }),
     }
+    name = f"{axis}_{kind.replace('-', '_')}.json"
     if res.completed:
         record["verified_nonlinear"] = evaluate_controller(ax, spec)
-        write_json(Path(out_dir) / f"{axis}_{kind.replace('-', '_')}.json", record)
+    same = out_dir.resolve() == run_dir.resolve()
+    with output_set(run_dir) as stage:
+        write_text(stage / "history.csv", "\n".join(lines) + "\n")
+        res.plot(stage / "history.png", f"GA {kind} on the {axis} loop (seed {seed})")
+        if res.completed and same:
+            write_json(stage / name, record)
+        write_provenance(stage, record["provenance"])
+    if res.completed and not same:
+        with output_set(out_dir) as stage:
+            write_json(stage / name, record)
+            write_provenance(stage, record["provenance"])
+    if res.completed and install:
+        write_json(installed_tuned_dir() / name, record)
     return record

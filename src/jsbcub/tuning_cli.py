@@ -24,10 +24,22 @@ def _bounds_arg(v: list[str] | None) -> str | tuple[float, ...] | None:
                          f"numbers (LOW HIGH for Kp, Ki, Kd)") from None
 
 
+def _default_run_dir(args: argparse.Namespace) -> Path:
+    return Path("runs") / "tune" / f"{args.loop}_{args.controller}_seed{args.seed}"
+
+
 def cmd_tune(args: argparse.Namespace) -> int:
-    """GA tuning of one loop on JSBSim; prints the tuned gains and their verification."""
-    from .tuning import run_tuning
-    run_dir = args.resume or args.run_dir
+    """GA tuning of one loop on JSBSim; prints the tuned gains and their verification.
+    Everything goes into the run folder (--out, or the --resume folder); the committed
+    controllers/tuned/ file changes only with --install."""
+    from .cliargs import command_line
+    from .tuning import installed_tuned_dir, run_tuning
+    if args.resume is not None and args.out is not None and \
+            Path(args.out).resolve() != Path(args.resume).resolve():
+        raise ValueError(f"--out {args.out} with --resume {args.resume}: a resumed run "
+                         f"writes into its own folder; give --resume {args.resume} alone")
+    run_dir = Path(args.resume if args.resume is not None else
+                   args.out if args.out is not None else _default_run_dir(args))
     try:
         rec = run_tuning(args.loop, args.controller, pop=args.pop, gens=args.gens,
                          seed=args.seed, objective=args.objective,
@@ -35,10 +47,11 @@ def cmd_tune(args: argparse.Namespace) -> int:
                          operators=args.operators, workers=args.workers,
                          scheduler=args.scheduler, backend="dask" if args.dask else None,
                          run_dir=run_dir, resume=args.resume is not None,
-                         out_dir=args.out_dir, progress=not args.quiet,
+                         progress=not args.quiet and not args.json,
                          stop_after=args.stop_after,
                          scheduler_timeout_s=args.scheduler_timeout,
-                         tune_scaling=args.tune_scaling)
+                         tune_scaling=args.tune_scaling, install=args.install,
+                         command=command_line(args))
     except (ConnectionError, TimeoutError) as e:
         print(f"jsbcub: {e}", file=sys.stderr)
         return 2
@@ -50,20 +63,27 @@ def cmd_tune(args: argparse.Namespace) -> int:
           f"  best {rec['provenance']['objective']} {rec['best_cost']:.6g} after "
           f"{rec['evaluations']} evaluations (generation {rec['generation']})")
     v = rec.get("verified_nonlinear")
+    name = f"{args.loop}_{args.controller.replace('-', '_')}.json"
     if v:
         print("  verified on JSBSim: " + "  ".join(
             f"{k} {val:.4g}" for k, val in v.items() if isinstance(val, float)))
-        name = f"{args.loop}_{args.controller.replace('-', '_')}.json"
-        print(f"  wrote {Path(args.out_dir) / name}")
+        print(f"  wrote {run_dir / name}, history.csv, history.png, provenance.json")
+        if args.install:
+            print(f"  installed {installed_tuned_dir() / name}")
+        else:
+            print(f"  (controllers/tuned/ unchanged: --install replaces {name} there)")
     else:
-        print(f"  stopped early; continue with --resume {rec['provenance']['run_dir']}")
+        print(f"  stopped early; continue with --resume {run_dir}")
     return 0
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
     """All controllers of one loop on JSBSim, beside the thesis's Table 6."""
+    from .cliargs import command_line
     from .compare import compare_loop, comparison_table
-    from .io import write_json
+    from .io import check_out_dir, output_set, write_json
+    from .provenance import provenance, write_provenance
+    out = check_out_dir(args.out) if args.out else None
     extra = []
     for name in args.anfis or ():
         from .anfis.control import build_anfis_loop
@@ -71,23 +91,49 @@ def cmd_compare(args: argparse.Namespace) -> int:
         extra.append((f"anfis_{name}", build_anfis_loop(name, _flight(15.0, 150.0,
                                                                       "classical").trim)))
     res = compare_loop(args.loop, args.turbulence, extra, tuned_dir=args.tuned_dir)
-    if args.out:
-        write_json(args.out, res)
+    res["provenance"] = prov = provenance(command=command_line(args),
+                                          seeds={"turbulence": args.turbulence})
+    if out is not None:
+        with output_set(out) as stage:
+            write_json(stage / "comparison.json", res)
+            write_provenance(stage, prov)
     if args.json:
         print(json.dumps(res, indent=2))
     else:
         print(comparison_table(res))
+        if out is not None:
+            print(f"wrote {out / 'comparison.json'}, {out / 'provenance.json'}")
     return 0
+
+
+def _positive_float(text: str) -> float:
+    import math
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(v) and 0.0 < v <= 3600.0):
+        raise argparse.ArgumentTypeError(f"{text}: give seconds > 0 and <= 3600")
+    return v
 
 
 def add_tuning_parsers(sub: argparse._SubParsersAction) -> None:
     """Register `tune` and `compare` on the jsbcub subcommand parser."""
-    sp = sub.add_parser("tune", help="GA-tune a loop's PID or fuzzy PID on JSBSim")
-    sp.add_argument("loop", choices=tuple(AXES))
-    sp.add_argument("--controller", choices=CONTROLLER_KINDS, default="pid")
+    from .cliargs import add_turbulence, int_at_least, seed
+    fmt = argparse.RawDescriptionHelpFormatter
+    sp = sub.add_parser(
+        "tune", help="GA-tune a loop's PID or fuzzy PID on JSBSim", formatter_class=fmt,
+        description="GA-tune a loop's PID or fuzzy PID on JSBSim (thesis ch. 6): the 0.087 "
+                    "rad attitude step at 15 m/s, 150 m, cost by --objective. Checkpoints "
+                    "every generation; writes history.csv, history.png, provenance.json and, "
+                    "when complete, LOOP_KIND.json into the run folder (--out). The committed "
+                    "controllers/tuned/LOOP_KIND.json is replaced only with --install.")
+    sp.add_argument("loop", choices=tuple(AXES), help="the loop: " + ", ".join(AXES))
+    sp.add_argument("--controller", choices=CONTROLLER_KINDS, default="pid",
+                    help="pid (default) or fuzzy-pid")
     sp.add_argument("--pop", type=int, default=80, help="population (thesis 80)")
     sp.add_argument("--gens", type=int, default=220, help="generations (thesis 220)")
-    sp.add_argument("--seed", type=int, default=0)
+    sp.add_argument("--seed", type=seed, default=0, help="GA seed (default 0)")
     sp.add_argument("--objective", default="itae",
                     help="itae (default), iae, ise, mse_overshoot")
     sp.add_argument("--bounds", nargs="+", metavar="B",
@@ -98,25 +144,42 @@ def add_tuning_parsers(sub: argparse._SubParsersAction) -> None:
     sp.add_argument("--tune-scaling", action="store_true",
                     help="fuzzy-pid: tune K1, K2 too (5 genes; default: the thesis's 3 genes "
                          "Kp, Ki, Kd with K1, K2 hand-set)")
-    sp.add_argument("--workers", type=int, default=2, help="worker processes")
+    sp.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     sp.add_argument("--scheduler", help="Dask scheduler address tcp://HOST:PORT")
-    sp.add_argument("--scheduler-timeout", type=float, default=10.0,
-                    help="seconds to wait for the Dask scheduler and its workers")
+    sp.add_argument("--scheduler-timeout", type=_positive_float, default=10.0,
+                    help="seconds to wait for the Dask scheduler and its workers (default 10)")
     sp.add_argument("--dask", action="store_true", help="a local Dask cluster of --workers")
-    sp.add_argument("--run-dir", help="checkpoint folder (default runs/tune/LOOP_KIND_seedS)")
-    sp.add_argument("--resume", metavar="DIR", help="continue the run checkpointed in DIR")
-    sp.add_argument("--stop-after", type=int, help="stop after this generation (resumable)")
-    sp.add_argument("--out-dir", default=str(TUNED_DIR), help="where the tuned JSON goes")
-    sp.add_argument("--json", action="store_true")
+    sp.add_argument("--out", metavar="DIR", default=None,
+                    help="run folder, exactly: checkpoint, history, tuned JSON, provenance "
+                         "(default runs/tune/LOOP_KIND_seedSEED)")
+    sp.add_argument("--resume", metavar="DIR",
+                    help="continue the run checkpointed in DIR (its files stay in DIR)")
+    sp.add_argument("--stop-after", type=int_at_least(0, None, "generation"),
+                    help="stop after this generation (resumable)")
+    sp.add_argument("--install", action="store_true",
+                    help="when complete, also replace the committed "
+                         "controllers/tuned/LOOP_KIND.json")
+    sp.add_argument("--json", action="store_true",
+                    help="print the tuned record (gains, cost, verification, provenance) as "
+                         "JSON")
     sp.add_argument("--quiet", action="store_true", help="no progress bar")
     sp.set_defaults(func=cmd_tune)
-    sp = sub.add_parser("compare", help="fuzzy PID + GA, fuzzy PID, GA PID and classic PID "
-                        "on one loop, beside the thesis")
-    sp.add_argument("loop", choices=tuple(AXES))
-    sp.add_argument("--json", action="store_true")
-    sp.add_argument("--turbulence", type=int, metavar="SEED",
-                    help="fly through seeded moderate Dryden turbulence")
-    sp.add_argument("--anfis", nargs="*", metavar="NAME", help="add trained ANFIS models")
-    sp.add_argument("--tuned-dir", default=str(TUNED_DIR))
-    sp.add_argument("--out", help="also write the comparison JSON here")
+    sp = sub.add_parser(
+        "compare", help="fuzzy PID + GA, fuzzy PID, GA PID and classic PID on one loop, "
+                        "beside the thesis", formatter_class=fmt,
+        description="Fly every controller of one loop on JSBSim (0.087 rad step and +/-5 deg "
+                    "doublet at 15 m/s, 150 m) beside the thesis's Table 6: the GA-tuned "
+                    "fuzzy PID and PID (from --tuned-dir), the fuzzy PID, our classic PID and "
+                    "the thesis's classic PID, and any --anfis controllers.")
+    sp.add_argument("loop", choices=tuple(AXES), help="the loop: " + ", ".join(AXES))
+    sp.add_argument("--json", action="store_true",
+                    help="print the comparison (rows, provenance) as JSON")
+    add_turbulence(sp, 11, "seed 11 (the first of the evaluation seeds 11-15)")
+    sp.add_argument("--anfis", nargs="*", metavar="NAME",
+                    help="add trained ANFIS controllers (see `jsbcub anfis list`)")
+    sp.add_argument("--tuned-dir", default=str(TUNED_DIR),
+                    help="input: folder of the tuned LOOP_KIND.json files (default "
+                         "controllers/tuned)")
+    sp.add_argument("--out", metavar="DIR",
+                    help="also write comparison.json and provenance.json into exactly DIR")
     sp.set_defaults(func=cmd_compare)

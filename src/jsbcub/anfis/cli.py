@@ -2,14 +2,18 @@
 
     jsbcub anfis list
     jsbcub anfis train NAME [--epochs 30] [--seed 1] [--flights N] [--duration S]
-                            [--record] [--models-dir DIR] [--json]
+                            [--record] [--out DIR] [--no-plots] [--install] [--json]
     jsbcub anfis fly NAME [--scenario FILE | --manoeuvre KIND] [--airspeed 15]
-                          [--altitude 150] [--turbulence-seed S] [--compare]
-                          [--models-dir DIR] [--out DIR] [--json]
+                          [--altitude 150] [--compare] [--models-dir DIR] [--out DIR]
+                          [--json] [--turbulence [SEED]]
 
 ``train`` records the controller's data from the classical autopilot (or reuses a
-matching data file), trains one ANFIS per output and writes ``controllers/anfis/NAME.json``
-(``--models-dir`` elsewhere). ``fly`` flies the trained controller on the nonlinear model:
+matching data file, from --out or the installed controllers/anfis/data), trains one ANFIS
+per output and writes into exactly ``--out`` (default ``runs/anfis/NAME``): ``NAME.json``,
+``data/NAME.npz`` + ``data/NAME.json``, the figures under ``figures/``, ``summary.json`` and
+``provenance.json``, all or none. Only ``--install`` also replaces the committed
+``controllers/anfis/NAME.json`` and its data. ``fly`` flies the trained controller on the
+nonlinear model:
 on its default manoeuvre (pitch step or bank step) at a trim point, or on a scenario TOML
 file, in which ``anfis:NAME`` is flown as written or, if the file names only classical
 loops, put in place of the loops the controller replaces. ``--compare`` also flies the
@@ -20,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import time
 from pathlib import Path
 from typing import Any
@@ -30,42 +35,68 @@ __all__ = ["add_anfis_parser", "cmd_anfis", "substitute_loops"]
 def add_anfis_parser(subparsers: Any) -> None:
     """Add the ``anfis`` command (with ``list``, ``train``, ``fly``) to a subparsers object
     of argparse; its handler is :func:`cmd_anfis` (set as ``func``)."""
+    from ..cliargs import add_turbulence, airspeed, altitude, duration, int_at_least
+    fmt = argparse.RawDescriptionHelpFormatter
     p = subparsers.add_parser("anfis", help="ANFIS controllers (thesis ch. 7): list, train, "
-                              "fly", description=__doc__.splitlines()[0])
-    sub = p.add_subparsers(dest="anfis_command", required=True)
-    sub.add_parser("list", help="the controllers, their inputs, which are trained")
-    t = sub.add_parser("train", help="record data from the classical autopilot, train, save")
+                              "fly", description=__doc__, formatter_class=fmt)
+    sub = p.add_subparsers(dest="anfis_command", required=True, metavar="SUBCOMMAND")
+    sub.add_parser("list", help="the controllers, their inputs, which are trained",
+                   description="List the ANFIS controllers: inputs, outputs, the loops each "
+                               "replaces, and which are trained in the models folder.")
+    t = sub.add_parser(
+        "train", help="record data from the classical autopilot, train, save",
+        formatter_class=fmt,
+        description="Record (or reuse) the controller's data from the classical teacher, "
+                    "train one ANFIS per output (hybrid learning) and write into exactly "
+                    "--out: NAME.json, data/NAME.npz, data/NAME.json, figures/*.png (thesis "
+                    "Figs 7.7-7.10), summary.json, provenance.json. The committed "
+                    "controllers/anfis/ files change only with --install.")
     t.add_argument("name", help="controller name (see `jsbcub anfis list`)")
-    t.add_argument("--epochs", type=int, default=30, help="hybrid-learning epochs (30)")
-    t.add_argument("--seed", type=int, default=1, help="data seed: excitation, turbulence, "
-                   "split (0..99)")
-    t.add_argument("--flights", type=int, default=None, help="flights to record (default: "
-                   "the controller's, 12 or 16)")
-    t.add_argument("--duration", type=float, default=None, help="seconds per flight")
+    t.add_argument("--epochs", type=int_at_least(0, 10000, "epochs"), default=30,
+                   help="hybrid-learning epochs (default 30)")
+    t.add_argument("--seed", type=int_at_least(0, 99, "data seed"), default=1,
+                   help="data seed: excitation, turbulence, split (0..99, default 1)")
+    t.add_argument("--flights", type=int_at_least(2, 1000, "flights"), default=None,
+                   help="flights to record (default: the controller's, 12 or 16)")
+    t.add_argument("--duration", type=duration, default=None,
+                   help="seconds per recorded flight (default: the controller's)")
     t.add_argument("--record", action="store_true",
                    help="record the data again even if a matching file exists")
-    t.add_argument("--models-dir", default=None, help="folder of the trained files "
-                   "(default controllers/anfis)")
-    t.add_argument("--plots", default="out/anfis", help="folder for the figures of each "
-                   "output (training curves, MFs before/after, surface: thesis Figs "
-                   "7.7-7.10); '' for none")
-    t.add_argument("--json", action="store_true", help="print the summary as JSON")
-    f = sub.add_parser("fly", help="fly a trained controller and print its metrics")
+    t.add_argument("--out", default=None, metavar="DIR",
+                   help="output folder, exactly (default runs/anfis/NAME)")
+    t.add_argument("--no-plots", action="store_true",
+                   help="skip the figures (training curves, MFs before/after, surface)")
+    t.add_argument("--install", action="store_true",
+                   help="also replace the committed controllers/anfis/NAME.json and "
+                        "data/NAME.{npz,json}")
+    t.add_argument("--json", action="store_true",
+                   help="print the summary (with provenance) as JSON")
+    f = sub.add_parser(
+        "fly", help="fly a trained controller and print its metrics", formatter_class=fmt,
+        description="Fly a trained ANFIS controller on JSBSim: its default manoeuvre "
+                    "(--manoeuvre) at a trim point, or a scenario file in which it replaces "
+                    "the loops it learnt; --compare also flies the classical teacher. With "
+                    "--out, flight.csv, flight.png, metrics.json and provenance.json go into "
+                    "exactly that folder.")
     f.add_argument("name", help="controller name (see `jsbcub anfis list`)")
     g = f.add_mutually_exclusive_group()
     g.add_argument("--scenario", default=None,
                    help="scenario TOML file, or the name of a bundled one (pitch_step)")
     g.add_argument("--manoeuvre", default=None, help="pitch_step, pitch_doublet, bank_step, "
                    "bank_doublet or heading_step (default: the controller's step)")
-    f.add_argument("--airspeed", type=float, default=15.0, help="trim airspeed, m/s")
-    f.add_argument("--altitude", type=float, default=150.0, help="trim altitude, m")
-    f.add_argument("--turbulence-seed", type=int, default=None,
-                   help="moderate Dryden turbulence with this seed (default none)")
+    f.add_argument("--airspeed", type=airspeed, default=15.0,
+                   help="trim airspeed of the manoeuvre, m/s (default 15)")
+    f.add_argument("--altitude", type=altitude, default=150.0,
+                   help="trim altitude of the manoeuvre, m (default 150)")
     f.add_argument("--compare", action="store_true", help="also fly the classical teacher")
-    f.add_argument("--models-dir", default=None, help="folder of the trained files")
-    f.add_argument("--out", default="", help="folder for flight.csv, flight.png, "
-                   "metrics.json ('' for none)")
-    f.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    f.add_argument("--models-dir", default=None,
+                   help="input: folder of the trained NAME.json (default controllers/anfis)")
+    f.add_argument("--out", default="", metavar="DIR",
+                   help="folder, exactly, for flight.csv, flight.png, metrics.json, "
+                        "provenance.json (default: none written)")
+    f.add_argument("--json", action="store_true",
+                   help="print the metrics (with provenance) as JSON")
+    add_turbulence(f, True, "the --scenario file's own seed, or 11 for a --manoeuvre")
     p.set_defaults(func=cmd_anfis)
 
 
@@ -87,27 +118,39 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _train(args: argparse.Namespace) -> int:
-    from .control import get_spec, models_dir, train_controller
-    get_spec(args.name)                      # unknown name: the error lists the valid ones
-    if args.epochs < 0:
-        raise ValueError(f"--epochs {args.epochs} must be >= 0")
+    from ..cliargs import command_line
+    from ..io import check_out_dir, output_set, write_json
+    from ..provenance import provenance, write_provenance
+    from .control import _models_dir, get_spec, train_controller
+    name = get_spec(args.name).name          # unknown name: the error lists the valid ones
+    out = check_out_dir(args.out if args.out is not None else Path("runs") / "anfis" / name)
+    installed = _models_dir(None)
     progress = None if args.json else (lambda msg: print("  " + msg, flush=True))
     t0 = time.perf_counter()
-    kw = {"epochs": args.epochs, "seed": args.seed, "n_flights": args.flights,
-          "flight_duration_s": args.duration, "record": args.record, "progress": progress}
-    if args.models_dir:
-        with models_dir(args.models_dir):
-            res = train_controller(args.name, **kw)
-    else:
-        res = train_controller(args.name, **kw)
-    res["wall_s"] = time.perf_counter() - t0
-    if args.plots:
-        res["plots"] = _plot_trained(res["file"], Path(args.plots) / args.name)
+    cmd = command_line(args)
+    files = [f"{name}.json", f"data/{name}.npz", f"data/{name}.json"]
+    with output_set(out) as stage:
+        res = train_controller(name, epochs=args.epochs, seed=args.seed, directory=stage,
+                               n_flights=args.flights, flight_duration_s=args.duration,
+                               record=args.record, progress=progress,
+                               data_dirs=[out, installed], command=cmd)
+        plots = [] if args.no_plots else _plot_trained(res["file"], stage / "figures")
+        res.update(file=str(out / files[0]), data=str(out / files[1]),
+                   plots=[str(out / "figures" / Path(f).name) for f in plots])
+        res["provenance"] = prov = provenance(command=cmd, seeds={"data": args.seed},
+                                              extra={"wall_s": time.perf_counter() - t0})
+        write_json(stage / "summary.json", res)
+        write_provenance(stage, prov)
+    if args.install:
+        with output_set(installed) as stage:
+            for f in files:
+                (stage / f).parent.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(out / f, stage / f)
     if args.json:
         print(json.dumps(res, indent=2))
         return 0
-    print(f"{res['name']}: {'recorded' if res['recorded'] else 'reused'} {res['data']}, "
-          f"{res['epochs']} epochs, seed {res['seed']}, {res['wall_s']:.1f} s")
+    print(f"{res['name']}: {'recorded' if res['recorded'] else 'reused'} data, "
+          f"{res['epochs']} epochs, seed {res['seed']}, {prov['wall_s']:.1f} s")
     print(f"  {'output':<9}{'inputs':<40}{'n_train':>8}{'n_check':>8}{'train RMSE':>12}"
           f"{'check RMSE':>12}{'target RMS':>12}")
     for ch, r in res["outputs"].items():
@@ -115,8 +158,10 @@ def _train(args: argparse.Namespace) -> int:
               f"{r['train_rmse']:>12.3e}{r['check_rmse']:>12.3e}{r['target_rms']:>12.3e}")
     print(f"  thesis training RMSE: {res['thesis_train_rmse']:.3g} (units not stated there); "
           "RMSE here in rad of surface command")
-    print(f"wrote {res['file']}" + (f" and {len(res['plots'])} figures in "
-                                      f"{Path(args.plots) / args.name}" if args.plots else ""))
+    print(f"wrote in {out}: {', '.join(files)}, summary.json, provenance.json"
+          + (f" and {len(res['plots'])} figures in figures/" if res["plots"] else ""))
+    if args.install:
+        print(f"installed {', '.join(str(installed / f) for f in files)}")
     return 0
 
 
@@ -168,8 +213,9 @@ def _scenarios(args: argparse.Namespace) -> tuple[Any, Any]:
     from ..scenario import MODERATE_W20_MPS, load_scenario, parse_scenario
     from .control import get_spec, scenario_dict
     if not args.scenario:
+        seed = 11 if args.turbulence is True else args.turbulence   # None: calm air
         kw = {"airspeed_mps": args.airspeed, "altitude_m": args.altitude,
-              "turbulence_seed": args.turbulence_seed}
+              "turbulence_seed": seed}
         return (parse_scenario(scenario_dict(args.name, args.manoeuvre, **kw)),
                 parse_scenario(scenario_dict(args.name, args.manoeuvre, teacher=True, **kw)))
     path = resolve_scenario(args.scenario)      # a bare name: a bundled scenario
@@ -181,24 +227,32 @@ def _scenarios(args: argparse.Namespace) -> tuple[Any, Any]:
         classical[i:i + 1] = list(get_spec(args.name).replaces)
     teacher.loops, teacher.name = classical, f"teacher_{sc.name}"
     sc.loops = substitute_loops(args.name, sc.loops)
-    if args.turbulence_seed is not None:
+    if args.turbulence is not None:
+        seed = sc.seed if args.turbulence is True else args.turbulence
         for s in (sc, teacher):
             s.environment = dict(s.environment) | {"turbulence": {
-                "model": "dryden", "w20_mps": MODERATE_W20_MPS, "seed": args.turbulence_seed}}
+                "model": "dryden", "w20_mps": MODERATE_W20_MPS, "seed": seed}}
     return sc, teacher
 
 
 def _fly(args: argparse.Namespace) -> int:
+    from ..cliargs import command_line
+    from ..io import check_out_dir
+    from ..provenance import provenance
     from ..scenario import run_scenario
     from .control import get_spec, models_dir
     get_spec(args.name)
     sc, teacher = _scenarios(args)
-    out = Path(args.out) / sc.name if args.out else None
+    out = check_out_dir(args.out) if args.out else None
+    turb = sc.environment.get("turbulence") or {}
+    src = Path(sc.source) if Path(sc.source).is_file() else None
+    prov = provenance(command=command_line(args), scenario=src,
+                      seeds={"scenario": sc.seed, "turbulence": turb.get("seed")})
     if args.models_dir:
         with models_dir(args.models_dir):
-            res = run_scenario(sc, out)
+            res = run_scenario(sc, out, provenance=prov)
     else:
-        res = run_scenario(sc, out)
+        res = run_scenario(sc, out, provenance=prov)
     res["loops"] = list(sc.loops)
     results = {"anfis": res}
     if args.compare:
@@ -206,7 +260,7 @@ def _fly(args: argparse.Namespace) -> int:
         t["loops"] = list(teacher.loops)
         results["teacher"] = t
     if args.json:
-        print(json.dumps(results if args.compare else res, indent=2))
+        print(json.dumps((results if args.compare else res) | {"provenance": prov}, indent=2))
         return 0
     for who, r in results.items():
         state = "DIVERGED " + r.get("error", "") if r["diverged"] else "ok"
@@ -218,5 +272,5 @@ def _fly(args: argparse.Namespace) -> int:
             print(f"  max |beta| {r['max_abs_beta_deg']:.2f} deg, max alpha "
                   f"{r['max_alpha_deg']:.2f} deg")
     if out:
-        print(f"wrote {out}/flight.csv, flight.png, metrics.json")
+        print(f"wrote {out}/flight.csv, flight.png, metrics.json, provenance.json")
     return 0

@@ -73,10 +73,8 @@ git commit). :func:`build_anfis_loop` loads it by name; a scenario names it
 from __future__ import annotations
 
 import contextlib
-import datetime as dt
 import hashlib
 import math
-import subprocess
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -533,16 +531,9 @@ def _parse_controller(doc: Any, spec: ControllerSpec, path: Path
 
 # -- training --------------------------------------------------------------------------------
 def _git() -> dict[str, Any]:
-    root = Path(__file__).resolve().parents[3]
-    try:
-        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
-                             text=True, check=False, cwd=root).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, check=False,
-                               cwd=root).stdout.strip()
-    except OSError:
-        return {"commit": "unknown", "dirty": None}
-    return {"commit": rev or "unknown", "dirty": bool(dirty) if rev else None}
+    """{"commit", "dirty"} of the source tree (jsbcub.provenance.git_info)."""
+    from ..provenance import git_info
+    return dict(git_info())
 
 
 def _sha256(path: Path) -> str:
@@ -589,16 +580,21 @@ def _check_sizes(epochs: Any, n_flights: Any, duration: Any) -> None:
 def train_controller(name: str, *, epochs: int = 30, seed: int = 1,
                      directory: Path | str | None = None, n_flights: int | None = None,
                      flight_duration_s: float | None = None, record: bool = False,
-                     step_size: float = 0.01, progress: Any = None) -> dict[str, Any]:
+                     step_size: float = 0.01, progress: Any = None,
+                     data_dirs: Sequence[Path | str] = (), command: str | None = None
+                     ) -> dict[str, Any]:
     """Record (or reuse) the controller's data, train one ANFIS per output, write
     ``<models dir>/<name>.json``; return a summary (RMSE per output, sample counts, files).
 
     The data file ``<models dir>/data/<name>.npz`` (+ ``.json`` provenance) is reused when
     it was recorded with the same seed, flight count, duration and recipe (spec and
-    excitation ranges, :func:`jsbcub.anfis.data.recipe`), else recorded again (always with
+    excitation ranges, :func:`jsbcub.anfis.data.recipe`), else the first such file in
+    ``data_dirs`` (other models folders, copied in), else recorded again (always with
     ``record=True``). ``seed`` drives the excitation, turbulence and the
-    split; training itself is deterministic (MFs initialised on the data range)."""
-    from .. import __version__
+    split; training itself is deterministic (MFs initialised on the data range).
+    The controller's ``provenance`` (:func:`jsbcub.provenance.provenance`, `command` its
+    command line) names the data file relative to the controller file (``data/<name>.npz``)."""
+    from ..provenance import provenance
     from .data import Dataset, recipe, record_dataset
 
     spec = get_spec(name)
@@ -611,13 +607,19 @@ def train_controller(name: str, *, epochs: int = 30, seed: int = 1,
     duration = spec.flight_duration_s if flight_duration_s is None else flight_duration_s
     data_path = d / "data" / f"{name}.npz"
     ds = None
-    if not record and data_path.is_file():
-        old = Dataset.load(data_path)
+    for src in [d, *(Path(x) for x in data_dirs)] if not record else []:
+        src_path = src / "data" / f"{name}.npz"
+        if not src_path.is_file():
+            continue
+        old = Dataset.load(src_path)
         p = old.provenance
         if (p.get("seed") == seed and p.get("n_flights") == n_flights
                 and p.get("flight_duration_s") == float(duration)
                 and p.get("recipe") == recipe(name)):
             ds = old
+            if src_path.resolve() != data_path.resolve():
+                ds.save(data_path)              # the same bytes, in this models folder
+            break
     recorded = ds is None
     if ds is None:
         ds = record_dataset(name, seed=seed, n_flights=n_flights,
@@ -625,8 +627,6 @@ def train_controller(name: str, *, epochs: int = 30, seed: int = 1,
         ds.save(data_path)
     data_sha = _sha256(data_path)
     outputs, summary_out = [], {}
-    date = dt.datetime.now(dt.UTC).isoformat(timespec="seconds")
-    git = _git()
     dp = ds.provenance
     for o in spec.outputs:
         Xt, yt = ds.arrays("train", o.inputs, o.channel)
@@ -658,10 +658,10 @@ def train_controller(name: str, *, epochs: int = 30, seed: int = 1,
         "description": spec.description, "replaces": list(spec.replaces),
         "feature_params": dp["feature_params"],
         "outputs": outputs,
-        "provenance": {
+        "provenance": provenance(command=command, seeds={"data": seed}, extra={
             "made_by": f"jsbcub anfis train {name} --epochs {epochs} --seed {seed}",
-            "data": _rel(data_path), "data_sha256": data_sha,
-            "data_provenance": _rel(data_path.with_suffix(".json")),
+            "data": f"data/{name}.npz", "data_sha256": data_sha,
+            "data_provenance": f"data/{name}.json",
             "seed": seed, "epochs": epochs, "step_size": step_size,
             "mf": "gauss", "n_mfs": 3, "order": 1,
             "teacher": dp["teacher"], "trim": dp["trim"],
@@ -669,8 +669,7 @@ def train_controller(name: str, *, epochs: int = 30, seed: int = 1,
             "train_flights": dp["train_flights"], "check_flights": dp["check_flights"],
             "results": summary_out,
             "thesis_train_rmse": THESIS_RMSE[spec.axis],
-            "date": date, "jsbcub": __version__, "git": git,
-        },
+        }),
     }
     path = write_json(d / f"{name}.json", doc)
     return {"name": name, "file": str(path), "data": str(data_path), "recorded": recorded,

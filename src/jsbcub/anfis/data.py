@@ -40,7 +40,6 @@ Conventions (stated once):
 from __future__ import annotations
 
 import bisect
-import datetime as dt
 import hashlib
 import io
 import json
@@ -64,7 +63,7 @@ from ..autopilot import (
 )
 from ..controllers import PID
 from ..io import atomic_write, write_json
-from .control import CHANNEL_LIMITS, FEATURES, ControllerSpec, Features, _git, get_spec
+from .control import CHANNEL_LIMITS, FEATURES, ControllerSpec, Features, get_spec
 
 __all__ = ["Dataset", "Segment", "Waveform", "random_waveform", "recipe", "record_dataset",
            "training_turbulence_seed", "EXCITATION", "DATA_FORMAT"]
@@ -501,9 +500,9 @@ def record_dataset(name: str, seed: int = 1, *, n_flights: int | None = None,
                    progress: Callable[[str], None] | None = None) -> Dataset:
     """Fly the teacher of controller ``name`` ``n_flights`` times with excited references
     (module docstring) and return the recorded :class:`Dataset` (not saved)."""
-    from .. import __version__
     from ..environment import Environment
     from ..flight import fly
+    from ..provenance import provenance
     from ..scenario import build_autopilot, load_gains
     from ..sim import Simulator
     from ..trim import trim
@@ -601,8 +600,7 @@ def record_dataset(name: str, seed: int = 1, *, n_flights: int | None = None,
                                      f"in {W20_RANGE_MPS} m/s"},
         "split": "by flight", "train_flights": [k for k in range(n_flights) if k not in check],
         "check_flights": check, "flights": flights,
-        "code": {"jsbcub": __version__, **_git()},
-        "date": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
+        "provenance": provenance(seeds={"data": seed}),    # the volatile part: when, by what
     }
     return Dataset(X=np.concatenate(xs), Y=np.concatenate(ys), flight=np.concatenate(fl),
                    time_s=np.concatenate(ts), features=spec.features, targets=spec.channels,
