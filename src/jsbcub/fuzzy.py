@@ -490,12 +490,16 @@ class FuzzyPIDRules:
 
     @classmethod
     def from_json(cls, path: Path | str, convention: Convention = "skfuzzy") -> FuzzyPIDRules:
+        from .errors import InputError
         path = Path(path)
-        data = _load_json(path.read_text(encoding="utf-8"), str(path))
+        try:         # the rule base's own validator names the key path (InputError: exit 2)
+            data = _load_json(path.read_text(encoding="utf-8"), str(path))
+        except ValueError as exc:
+            raise InputError(str(exc)) from None
         try:
             return cls(data, convention)
         except ValueError as exc:
-            raise ValueError(f"{path}: {exc}") from None
+            raise InputError(f"{path}: {exc}") from None
 
     @classmethod
     def load(cls, name: str = "fuzzy_pid_rules", convention: Convention = "skfuzzy",
