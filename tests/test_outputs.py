@@ -245,3 +245,33 @@ def test_no_staging_folder_is_left_after_a_command(tmp_path):
     assert main(["fly", str(SCEN / "pitch_step.toml"), "--out", str(tmp_path / "a")]) == 0
     assert [p.name for p in tmp_path.iterdir()] == ["a"]
     assert os.listdir(tmp_path / "a")
+
+
+# -- anfis train: --out, --install ----------------------------------------------------------
+def test_anfis_train_writes_out_and_installs_only_when_asked(tmp_path, capsys):
+    from jsbcub.anfis.control import MODELS_DIR, models_dir
+    before = tree_bytes(MODELS_DIR)
+    out, inst = tmp_path / "run", tmp_path / "installed"
+    argv = ["anfis", "train", "pitch", "--epochs", "1", "--flights", "2", "--duration", "3",
+            "--no-plots", "--out", str(out), "--json"]
+    assert main(argv) == 0
+    res = json.loads(capsys.readouterr().out)
+    check_provenance(res["provenance"])
+    assert res["provenance"]["wall_s"] > 0 and volatile_outside_provenance(res) == []
+    files = {"pitch.json", "data/pitch.npz", "data/pitch.json", "summary.json",
+             "provenance.json"}
+    assert set(tree_bytes(out)) == files
+    doc = json.loads((out / "pitch.json").read_text())
+    check_provenance(doc["provenance"])
+    assert doc["provenance"]["data"] == "data/pitch.npz"         # relative: the same anywhere
+    data = json.loads((out / "data" / "pitch.json").read_text())
+    check_provenance(data["provenance"])
+    assert volatile_outside_provenance(doc) == volatile_outside_provenance(data) == []
+    assert tree_bytes(MODELS_DIR) == before
+    with models_dir(inst):                       # a stand-in for controllers/anfis
+        assert main([*argv[:-1], "--install"]) == 0
+    assert "installed" in capsys.readouterr().out
+    got = tree_bytes(inst)
+    assert set(got) == {"pitch.json", "data/pitch.npz", "data/pitch.json"}
+    assert got["data/pitch.npz"] == (out / "data" / "pitch.npz").read_bytes()   # reused
+    assert tree_bytes(MODELS_DIR) == before
