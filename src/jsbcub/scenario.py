@@ -273,6 +273,22 @@ def build_autopilot(loops: list[str], gains: str, tr) -> Autopilot:
     return Autopilot(built)
 
 
+def check_loop_files(loops: list[str], gains: str) -> None:
+    """Read and validate every file the `loops` will read (the gain set, the gain schedule,
+    trained ANFIS controllers) without building them: InputError before any work."""
+    if not loops:
+        return
+    load_gains(gains)
+    if any("schedule" in name for name in loops):
+        _schedule_points()
+    for name in loops:
+        if _anfis_name(name):
+            from types import SimpleNamespace
+
+            from .anfis.control import load_controller
+            load_controller(_anfis_name(name), SimpleNamespace(theta_rad=0.0))
+
+
 def run_scenario(sc: Scenario, out_dir: Path | str | None = None,
                  turbulence: bool | int = False,
                  provenance: dict[str, Any] | None = None,
@@ -298,6 +314,7 @@ def run_scenario(sc: Scenario, out_dir: Path | str | None = None,
     from .trim import trim
     if on_divergence not in ("raise", "report"):
         raise ValueError(f"on_divergence = {on_divergence!r}; valid: 'raise', 'report'")
+    check_loop_files(sc.loops, sc.gains)      # every file the loops read, before any work
     sim = Simulator()
     tr = trim(sim, airspeed=sc.airspeed_mps, altitude=sc.altitude_m)
     x = tr.state.copy()
