@@ -331,8 +331,7 @@ def _sub(sub, name: str, help_: str, description: str = "") -> argparse.Argument
     """A subcommand: `help_` in `jsbcub --help`, help and description in its own --help."""
     return sub.add_parser(name, help=help_, description=(help_[0].upper() + help_[1:]
                                                           + (". " + description
-                                                             if description else ".")),
-                          formatter_class=argparse.RawDescriptionHelpFormatter)
+                                                             if description else ".")))
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -120,9 +120,8 @@ def _positive_float(text: str) -> float:
 def add_tuning_parsers(sub: argparse._SubParsersAction) -> None:
     """Register `tune` and `compare` on the jsbcub subcommand parser."""
     from .cliargs import add_turbulence, int_at_least, seed
-    fmt = argparse.RawDescriptionHelpFormatter
     sp = sub.add_parser(
-        "tune", help="GA-tune a loop's PID or fuzzy PID on JSBSim", formatter_class=fmt,
+        "tune", help="GA-tune a loop's PID or fuzzy PID on JSBSim",
         description="GA-tune a loop's PID or fuzzy PID on JSBSim (thesis ch. 6): the 0.087 "
                     "rad attitude step at 15 m/s, 150 m, cost by --objective. Checkpoints "
                     "every generation; writes history.csv, history.png, provenance.json and, "
@@ -166,7 +165,7 @@ def add_tuning_parsers(sub: argparse._SubParsersAction) -> None:
     sp.set_defaults(func=cmd_tune)
     sp = sub.add_parser(
         "compare", help="fuzzy PID + GA, fuzzy PID, GA PID and classic PID on one loop, "
-                        "beside the thesis", formatter_class=fmt,
+                        "beside the thesis",
         description="Fly every controller of one loop on JSBSim (0.087 rad step and +/-5 deg "
                     "doublet at 15 m/s, 150 m) beside the thesis's Table 6: the GA-tuned "
                     "fuzzy PID and PID (from --tuned-dir), the fuzzy PID, our classic PID and "
@@ -177,7 +176,7 @@ def add_tuning_parsers(sub: argparse._SubParsersAction) -> None:
     add_turbulence(sp, 11, "seed 11 (the first of the evaluation seeds 11-15)")
     sp.add_argument("--anfis", nargs="*", metavar="NAME",
                     help="add trained ANFIS controllers (see `jsbcub anfis list`)")
-    sp.add_argument("--tuned-dir", default=str(TUNED_DIR),
+    sp.add_argument("--tuned-dir", default=str(TUNED_DIR), metavar="DIR",
                     help="input: folder of the tuned LOOP_KIND.json files (default "
                          "controllers/tuned)")
     sp.add_argument("--out", metavar="DIR",

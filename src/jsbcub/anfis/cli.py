@@ -13,11 +13,11 @@ per output and writes into exactly ``--out`` (default ``runs/anfis/NAME``): ``NA
 ``data/NAME.npz`` + ``data/NAME.json``, the figures under ``figures/``, ``summary.json`` and
 ``provenance.json``, all or none. Only ``--install`` also replaces the committed
 ``controllers/anfis/NAME.json`` and its data. ``fly`` flies the trained controller on the
-nonlinear model:
-on its default manoeuvre (pitch step or bank step) at a trim point, or on a scenario TOML
-file, in which ``anfis:NAME`` is flown as written or, if the file names only classical
-loops, put in place of the loops the controller replaces. ``--compare`` also flies the
-teacher. Importing this module is cheap: the heavy modules load when a command runs.
+nonlinear model: on its default manoeuvre (pitch step or bank step) at a trim point, or on
+a scenario TOML file, in which ``anfis:NAME`` is flown as written or, if the file names
+only classical loops, put in place of the loops the controller replaces. ``--compare``
+also flies the teacher. Importing this module is cheap: the heavy modules load when a
+command runs.
 """
 
 from __future__ import annotations
@@ -45,7 +45,6 @@ def add_anfis_parser(subparsers: Any) -> None:
                                "replaces, and which are trained in the models folder.")
     t = sub.add_parser(
         "train", help="record data from the classical autopilot, train, save",
-        formatter_class=fmt,
         description="Record (or reuse) the controller's data from the classical teacher, "
                     "train one ANFIS per output (hybrid learning) and write into exactly "
                     "--out: NAME.json, data/NAME.npz, data/NAME.json, figures/*.png (thesis "
@@ -72,7 +71,7 @@ def add_anfis_parser(subparsers: Any) -> None:
     t.add_argument("--json", action="store_true",
                    help="print the summary (with provenance) as JSON")
     f = sub.add_parser(
-        "fly", help="fly a trained controller and print its metrics", formatter_class=fmt,
+        "fly", help="fly a trained controller and print its metrics",
         description="Fly a trained ANFIS controller on JSBSim: its default manoeuvre "
                     "(--manoeuvre) at a trim point, or a scenario file in which it replaces "
                     "the loops it learnt; --compare also flies the classical teacher. With "
