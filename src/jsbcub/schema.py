@@ -735,7 +735,7 @@ def read_toml(path: Path | str, what: str = "TOML file") -> dict[str, Any]:
     not UTF-8 or not TOML."""
     p = _checked_file(path, what)
     try:
-        return tomllib.loads(p.read_bytes().decode("utf-8"))
+        return tomllib.loads(_read_bytes(p, what).decode("utf-8"))
     except UnicodeDecodeError as exc:
         raise InputError(f"{p}: not UTF-8 text ({exc.reason} at byte {exc.start}); valid: a "
                          f"UTF-8 {what}") from None
@@ -763,7 +763,7 @@ def read_json(path: Path | str, what: str = "JSON file") -> Any:
         return out
 
     try:
-        return json.loads(p.read_bytes().decode("utf-8"), parse_constant=constant,
+        return json.loads(_read_bytes(p, what).decode("utf-8"), parse_constant=constant,
                           object_pairs_hook=pairs)
     except UnicodeDecodeError as exc:
         raise InputError(f"{p}: not UTF-8 text ({exc.reason} at byte {exc.start}); valid: a "
@@ -775,6 +775,14 @@ def read_json(path: Path | str, what: str = "JSON file") -> Any:
                          f"keys") from None
     except RecursionError:
         raise InputError(f"{p}: nested too deeply; valid: a {what}") from None
+
+
+def _read_bytes(p: Path, what: str) -> bytes:
+    try:
+        return p.read_bytes()
+    except OSError as exc:
+        raise InputError(f"{p}: cannot read the {what} ({exc.strerror or exc}); valid: a "
+                         f"readable file") from None
 
 
 def _checked_file(path: Path | str, what: str) -> Path:
@@ -789,6 +797,9 @@ def _checked_file(path: Path | str, what: str) -> Path:
     except OSError as exc:
         raise InputError(f"{p}: cannot read the {what} ({exc.strerror}); valid: a readable "
                          f"file") from None
+    except ValueError as exc:                    # e.g. an embedded NUL byte
+        raise InputError(f"{str(path)!r}: not a usable path ({exc}); valid: a file path "
+                         f"without NUL bytes") from None
     import stat as _stat
     if _stat.S_ISDIR(st.st_mode):
         raise InputError(f"{p}: is a folder, not a {what}; valid: a file")
