@@ -36,6 +36,10 @@ def compare_loop(loop: str, turbulence_seed: int | None = None,
     """Fly every controller of `loop` ("pitch", "roll", "yaw"); `extra`: (label, Loop or
     spec) pairs flown as well (the Loop is the whole axis controller, e.g. ANFIS)."""
     ax = get_axis(loop)
+    if not Path(tuned_dir).is_dir():        # a mistyped folder would silently drop rows
+        from .errors import InputError
+        raise InputError(f"{tuned_dir}: tuned-controller folder not found; valid: a folder "
+                         f"of <loop>_<kind>.json files written by jsbcub tune")
     rows = []
     items: list[tuple[str, Loop | ControllerSpec, dict[str, Any]]] = []
     for spec, _ in comparison_specs(ax, tuned_dir):

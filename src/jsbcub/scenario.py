@@ -275,18 +275,19 @@ def build_autopilot(loops: list[str], gains: str, tr) -> Autopilot:
 
 def check_loop_files(loops: list[str], gains: str) -> None:
     """Read and validate every file the `loops` will read (the gain set, the gain schedule,
-    trained ANFIS controllers) without building them: InputError before any work."""
+    trained ANFIS controllers) by building them at a stand-in trim point: InputError before
+    any work, naming the file."""
     if not loops:
         return
-    load_gains(gains)
-    if any("schedule" in name for name in loops):
-        _schedule_points()
-    for name in loops:
-        if _anfis_name(name):
-            from types import SimpleNamespace
-
-            from .anfis.control import load_controller
-            load_controller(_anfis_name(name), SimpleNamespace(theta_rad=0.0))
+    from types import SimpleNamespace
+    stand_in = SimpleNamespace(theta_rad=0.0, phi_rad=0.0, airspeed_mps=15.0,
+                               altitude_m=150.0, state=np.zeros(12), inputs=np.zeros(4))
+    try:
+        build_autopilot(loops, gains, stand_in)
+    except KeyError as e:
+        raise ScenarioError(f"{controllers_dir() / (gains + '.json')}: loops: the gain "
+                            f"{e.args[0]!r} that loops {', '.join(loops)} need is missing; "
+                            f"valid: the gains of jsbcub.schema.GAIN_KEYS") from None
 
 
 def run_scenario(sc: Scenario, out_dir: Path | str | None = None,
