@@ -133,12 +133,41 @@ def _schedule(root: Path) -> str:
             f" (`docs/results/scenarios.json`).\n")
 
 
+def _cplx(re_: float, im: float) -> str:
+    return f"{re_:.4g}" if abs(im) < 1e-12 else f"{re_:.4g} +/- {abs(im):.4g}i"
+
+
+def _modes(root: Path) -> str:
+    from .modes import THESIS_MODES
+    d = _load(root, "docs/results/model.json")
+    rows = ["| mode | eigenvalue (ours) | wn rad/s or tau s | zeta | thesis eigenvalue | "
+            "thesis wn or tau | thesis zeta |", "|---|---|---|---|---|---|---|"]
+    for m in d["modes"]:
+        th = THESIS_MODES[m["name"]]
+        re_, im = m["eigenvalue"]
+        osc = "wn_radps" in th
+        ours = f"{m['wn_radps']:.4g}" if osc else f"{m['time_constant_s']:.4g} s"
+        thv = f"{th['wn_radps']:.4g}" if osc else f"{th['time_constant_s']:.4g} s"
+        rows.append(f"| {m['name']} | {_cplx(re_, im)} | {ours} | "
+                    f"{m['zeta']:.3f} | " if osc else f"| {m['name']} | {_cplx(re_, im)} | "
+                    f"{ours} | - | ")
+        rows[-1] += (f"{_cplx(th['eigenvalue'].real, th['eigenvalue'].imag)} | {thv} | "
+                     f"{th['zeta'] if osc else '-'} |")
+    tr = d["trim"]
+    return ("Trim at 15 m/s, 150 m: alpha "
+            f"{tr['alpha_rad']:.4f} rad, throttle {tr['throttle']:.3f}, elevator "
+            f"{tr['elevator_rad']:.4f} rad, L/D {tr['lift_n'] / tr['drag_n']:.1f} "
+            "(`docs/results/model.json`; thesis values: `docs/thesis.md#trim`).\n\n"
+            + "\n".join(rows) + "\n")
+
+
 RENDERERS: dict[str, Callable[[Path], str]] = {
     "ordering": _ordering,
     "ga_vs_de": _ga_vs_de,
     "tuned": _tuned,
     "anfis_rmse": _anfis_rmse,
     "schedule": _schedule,
+    "modes": _modes,
 }
 
 

@@ -100,6 +100,23 @@ def _tuned_costs(out: Path) -> None:
                         "verified_nonlinear": evaluate_controller(axis, spec)})
 
 
+def _model(out: Path) -> None:
+    """Trim, modes and effectiveness at the design point (15 m/s, 150 m), as `jsbcub trim
+    --json` and `jsbcub modes --json` print them."""
+    from .cli import trim_json
+    from .io import write_json
+    from .linearize import linearize
+    from .modes import analyse_modes
+    from .provenance import provenance
+    from .sim import Simulator
+    from .trim import trim
+    sim = Simulator()
+    tr = trim(sim, airspeed=15.0, altitude=150.0)
+    ma = analyse_modes(linearize(sim, tr))
+    write_json(out / "model.json", {"provenance": provenance(), "trim": trim_json(tr),
+                                    **ma.to_dict()})
+
+
 def _scenarios(out: Path) -> None:
     """Fly every bundled scenario in calm air; their metrics, one file."""
     from .io import write_json
@@ -141,7 +158,7 @@ def _anfis(name: str) -> Target:
     return Target(
         f"anfis_{name}",
         ("{py}", "-m", "jsbcub", "anfis", "train", name, "--epochs", "30", "--seed", "1",
-         "--record", "--out", "{out}"),
+         "--record", "--no-plots", "--out", "{out}"),
         {f"{name}.json": f"controllers/anfis/{name}.json",
          f"data/{name}.npz": f"controllers/anfis/data/{name}.npz",
          f"data/{name}.json": f"controllers/anfis/data/{name}.json"},
@@ -189,6 +206,9 @@ TARGETS: tuple[Target, ...] = (
            "conditions", depends=tuple(f"anfis_{n}" for n in (
                "pitch", "lateral_bank_sideslip", "lateral_yaw_rudder",
                "lateral_roll_sideslip"))),
+    Target("model", (), {"model.json": "docs/results/model.json"},
+           "trim, the five modes and the effectiveness ratios at 15 m/s, 150 m",
+           depends=("aircraft",), func=_model),
     Target("scenarios", (), {"scenarios.json": "docs/results/scenarios.json"},
            "fly every bundled scenario (scripts/scenarios/*.toml) in calm air: metrics",
            depends=("classical", "pitch_schedule", "anfis_pitch",
@@ -197,7 +217,7 @@ TARGETS: tuple[Target, ...] = (
                         "controllers/README.md": "controllers/README.md",
                         "controllers/anfis/README.md": "controllers/anfis/README.md"},
            "the numbers quoted in the READMEs (generated blocks, jsbcub.docblocks)",
-           depends=("comparison", "ga_vs_de", "anfis_report", "scenarios",
+           depends=("comparison", "ga_vs_de", "anfis_report", "scenarios", "model",
                     *(f"tune_{a}_{k}" for a in ("pitch", "roll", "yaw")
                       for k in ("pid", "fuzzy_pid"))), func=_docs),
 )
@@ -492,7 +512,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
                           "ok": not bad}, indent=2))
     else:
         print(f"{len(results) - len(bad)} of {len(results)} targets reproduce"
-              + ("" if not bad else ": " + ", ".join(r.target for r in bad)))
+              + ("" if not bad else "; differ or failed: " + ", ".join(r.target for r in bad)))
     if any(r.error for r in results):
         return 1
     return 1 if (args.check and bad and not args.install) else 0
