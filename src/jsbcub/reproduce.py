@@ -166,6 +166,9 @@ def _anfis(name: str) -> Target:
         depends=("classical",))
 
 
+_TUNE_NAMES = tuple(f"tune_{a}_{k}" for a in ("pitch", "roll", "yaw")
+                    for k in ("pid", "fuzzy_pid"))
+
 TARGETS: tuple[Target, ...] = (
     Target("aircraft", ("{py}", "-m", "jsbcub", "build-aircraft", "--out", "{out}"),
            {"j3cub.xml": "aircraft/j3cub/j3cub.xml", "README.md": "aircraft/j3cub/README.md"},
@@ -185,7 +188,7 @@ TARGETS: tuple[Target, ...] = (
            depends=("classical",)),
     Target("tuned_costs", (), _tuned_costs_outputs(),
            "re-fly the committed GA-tuned controllers: their reported costs",
-           depends=("classical", "axis_classic"), func=_tuned_costs),
+           depends=("classical", "axis_classic", *_TUNE_NAMES), func=_tuned_costs),
     *(_tune(a, k) for a in ("pitch", "roll", "yaw") for k in ("pid", "fuzzy-pid")),
     *(_anfis(n) for n in ("pitch", "lateral_bank_sideslip", "lateral_yaw_rudder",
                           "lateral_roll_sideslip")),
@@ -194,12 +197,12 @@ TARGETS: tuple[Target, ...] = (
             "comparison.md": "controllers/tuned/comparison.md"},
            "the chapter-6 comparison tables, calm and turbulent, with the ANFIS rows",
            depends=("tuned_costs", "anfis_pitch", "anfis_lateral_bank_sideslip",
-                    "anfis_lateral_roll_sideslip")),
+                    "anfis_lateral_roll_sideslip", *_TUNE_NAMES)),
     Target("ga_vs_de", ("{py}", "scripts/ga_vs_de.py", "--out", "{out}"),
            {"pitch_pid_gaot.json": "controllers/tuned/ga_vs_de/pitch_pid_gaot.json",
             "pitch_pid_gaot.png": "controllers/tuned/ga_vs_de/pitch_pid_gaot.png"},
            "GA against differential evolution at the GA's budget on the pitch loop",
-           ci=False, depends=("classical",)),
+           ci=False, depends=("classical", "axis_classic")),
     Target("anfis_report", ("{py}", "scripts/anfis_report.py", "--out", "{out}"),
            {"report.json": "controllers/anfis/report.json"},
            "fly the ANFIS controllers and their teachers inside and outside the training "
@@ -218,8 +221,7 @@ TARGETS: tuple[Target, ...] = (
                         "controllers/anfis/README.md": "controllers/anfis/README.md"},
            "the numbers quoted in the READMEs (generated blocks, jsbcub.docblocks)",
            depends=("comparison", "ga_vs_de", "anfis_report", "scenarios", "model",
-                    *(f"tune_{a}_{k}" for a in ("pitch", "roll", "yaw")
-                      for k in ("pid", "fuzzy_pid"))), func=_docs),
+                    *_TUNE_NAMES), func=_docs),
 )
 
 
