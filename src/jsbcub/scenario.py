@@ -262,8 +262,9 @@ def build_autopilot(loops: list[str], gains: str, tr) -> Autopilot:
         "sideslip_hold", "pitch_attitude_scheduled", "airspeed_hold_scheduled",
         "airspeed_pitch_hold", "airspeed_hold_schedule_frozen")]
     if missing:
-        raise ScenarioError(f"gain set {gains!r} has no gains for {', '.join(missing)}; it "
-                            f"has: {', '.join(g)}")
+        raise ScenarioError(f"{controllers_dir() / (gains + '.json')}: loops: no gains for "
+                            f"{', '.join(missing)}; valid: loops the gain set {gains!r} has: "
+                            f"{', '.join(g)}")
     built = [_build_loop(n, g, tr) for n in loops]
     if "heading_hold" in loops:      # heading changes roll in gently (adverse-yaw sideslip)
         lim = g["heading_hold"].get("roll_rate_limit")
@@ -385,9 +386,10 @@ def run_scenario(sc: Scenario, out_dir: Path | str | None = None,
     except SimulationDiverged as e:
         if on_divergence != "report":
             from .errors import DivergenceError
-            raise DivergenceError(f"{sc.source or sc.name}: {e}; the scenario is valid but "
-                                  f"its flight is not (exit code 3)", e.time_s,
-                                  e.states) from None
+            where = sc.source if sc.source and not sc.source.startswith("<") else \
+                f"scenario {sc.name}"
+            raise DivergenceError(f"{where}: {e}; the scenario is valid but its flight is "
+                                  f"not (exit code 3)", e.time_s, e.states) from None
         result.update(diverged=True, error=str(e))
         write()
         return result

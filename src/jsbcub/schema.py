@@ -717,6 +717,22 @@ class CheckpointFile(Strict):
     written_utc: _text(64)
     versions: dict[str, Any] = {}
 
+    @model_validator(mode="after")
+    def _sizes(self) -> CheckpointFile:
+        n = len(self.population)
+        genes = {len(row) for row in self.population}
+        if len(genes) > 1 or len(self.costs) != n or len(self.fitness) != n:
+            raise ValueError(f"population: {n} rows of {sorted(genes)} genes, {len(self.costs)} "
+                             f"costs, {len(self.fitness)} fitness values; valid: one cost and "
+                             f"one fitness per individual, every row as long")
+        h = self.history
+        lengths = {len(h.generation), len(h.evaluations), len(h.best_cost), len(h.mean_cost),
+                   len(h.best_fitness), len(h.mean_fitness)}
+        if lengths != {self.generation + 1}:
+            raise ValueError(f"history: lengths {sorted(lengths)} for generation "
+                             f"{self.generation}; valid: generation + 1 entries each")
+        return self
+
 
 # -- validation and messages ----------------------------------------------------------------
 M = TypeVar("M", bound=BaseModel)
@@ -740,19 +756,17 @@ def read_toml(path: Path | str, what: str = "TOML file") -> dict[str, Any]:
         raise InputError(f"{p}: not UTF-8 text ({exc.reason} at byte {exc.start}); valid: a "
                          f"UTF-8 {what}") from None
     except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{p}: not valid TOML: {exc}; valid: a {what}") from None
+        raise InputError(f"{p}: not valid TOML: {exc}; valid: {_a(what)}") from None
     except RecursionError:
-        raise InputError(f"{p}: nested too deeply; valid: a {what}") from None
+        raise InputError(f"{p}: nested too deeply; valid: {_a(what)}") from None
 
 
 def read_json(path: Path | str, what: str = "JSON file") -> Any:
-    """The parsed JSON file at `path` (NaN/Infinity and duplicate keys refused);
-    InputError if it is missing, not a file, too large or not JSON."""
+    """The parsed JSON file at `path` (duplicate keys refused); InputError if it is
+    missing, not a file, too large or not JSON. NaN and Infinity literals are read as
+    floats so that the schema refuses them naming their key path."""
     import json
     p = _checked_file(path, what)
-
-    def constant(name: str) -> None:
-        raise ValueError(f"{name} is not a finite number")
 
     def pairs(items: list[tuple[str, Any]]) -> dict[str, Any]:
         out: dict[str, Any] = {}
@@ -763,18 +777,20 @@ def read_json(path: Path | str, what: str = "JSON file") -> Any:
         return out
 
     try:
-        return json.loads(_read_bytes(p, what).decode("utf-8"), parse_constant=constant,
-                          object_pairs_hook=pairs)
+        return json.loads(_read_bytes(p, what).decode("utf-8"), object_pairs_hook=pairs)
     except UnicodeDecodeError as exc:
         raise InputError(f"{p}: not UTF-8 text ({exc.reason} at byte {exc.start}); valid: a "
                          f"UTF-8 {what}") from None
     except json.JSONDecodeError as exc:
-        raise InputError(f"{p}: not valid JSON: {exc}; valid: a {what}") from None
+        raise InputError(f"{p}: not valid JSON: {exc}; valid: {_a(what)}") from None
     except ValueError as exc:
-        raise InputError(f"{p}: {exc}; valid: a {what} of finite numbers and unique "
-                         f"keys") from None
+        raise InputError(f"{p}: {exc}; valid: {_a(what)} with unique keys") from None
     except RecursionError:
-        raise InputError(f"{p}: nested too deeply; valid: a {what}") from None
+        raise InputError(f"{p}: nested too deeply; valid: {_a(what)}") from None
+
+
+def _a(what: str) -> str:
+    return ("an " if what[:1].lower() in "aeiou" else "a ") + what
 
 
 def _read_bytes(p: Path, what: str) -> bytes:
@@ -802,11 +818,11 @@ def _checked_file(path: Path | str, what: str) -> Path:
                          f"without NUL bytes") from None
     import stat as _stat
     if _stat.S_ISDIR(st.st_mode):
-        raise InputError(f"{p}: is a folder, not a {what}; valid: a file")
+        raise InputError(f"{p}: is a folder, not {_a(what)}; valid: a file")
     if not _stat.S_ISREG(st.st_mode):
-        raise InputError(f"{p}: is not a regular file; valid: a {what}")
+        raise InputError(f"{p}: is not a regular file; valid: {_a(what)}")
     if st.st_size > LIMITS["file_bytes"]:
-        raise InputError(f"{p}: {st.st_size} bytes; valid: a {what} of at most "
+        raise InputError(f"{p}: {st.st_size} bytes; valid: {_a(what)} of at most "
                          f"{LIMITS['file_bytes']} bytes")
     return p
 
@@ -836,8 +852,8 @@ def format_error(exc: ValidationError, model: type[BaseModel], source: str) -> s
     msg = str(err["msg"])
     if kind == "value_error":
         msg = msg.removeprefix("Value error, ")
-        return f"{source}: {path}: {msg}" if "valid:" in msg else \
-            f"{source}: {path}: {msg}; valid: {valid}"
+        where = f"{source}: " if not loc else f"{source}: {path}: "  # root: msg names the key
+        return f"{where}{msg}" if "valid:" in msg else f"{where}{msg}; valid: {valid}"
     got = _short(err.get("input"))
     return f"{source}: {path}: got {got}: {msg[0].lower() + msg[1:]}; valid: {valid}"
 

@@ -368,7 +368,7 @@ def load_checkpoint(checkpoint_dir: Path | str) -> dict[str, Any]:
     from ..schema import CheckpointFile, read_json, validate
     path = Path(checkpoint_dir) / CHECKPOINT_NAME
     if not path.is_file():
-        raise CheckpointError(f"{path}: no GA checkpoint there; valid: the --run-dir of an "
+        raise CheckpointError(f"{path}: no GA checkpoint there; valid: the folder of an "
                               f"interrupted run (it holds {CHECKPOINT_NAME})")
     try:
         data = read_json(path, "GA checkpoint")
@@ -394,7 +394,7 @@ def _mismatch(path: Path | None, what: str, want: Mapping[str, Any],
                      for k in keys if want.get(k) != have.get(k))
     return CheckpointMismatchError(f"{path}: {what}: the checkpoint is of another run "
                                    f"({diff}); valid: resume with the options it was started "
-                                   f"with, or start afresh in another --run-dir")
+                                   f"with, or a fresh run in another folder")
 
 
 def verify_checkpoint(checkpoint_dir: Path | str, config: GAConfig,
@@ -404,6 +404,15 @@ def verify_checkpoint(checkpoint_dir: Path | str, config: GAConfig,
     otherwise. Reads only: nothing is written."""
     data = load_checkpoint(checkpoint_dir)
     path = Path(checkpoint_dir) / CHECKPOINT_NAME
+    if run is not None:            # what it optimises first: the clearest difference
+        got = data.get("run")
+        if not isinstance(got, dict):
+            raise CheckpointMismatchError(
+                f"{path}: run: the checkpoint does not say what it optimises (written before "
+                f"jsbcub recorded it); valid: a checkpoint that records {', '.join(run)}, or "
+                f"a fresh run in another folder")
+        if dict(run) != got:
+            raise _mismatch(path, "run", dict(run), got)
     try:
         stored = GAConfig.from_dict(data["config"])
     except (KeyError, TypeError, ValueError) as exc:
@@ -412,15 +421,6 @@ def verify_checkpoint(checkpoint_dir: Path | str, config: GAConfig,
     want, have = config.to_dict(), stored.to_dict()
     if want != have:
         raise _mismatch(path, "config", want, have)
-    if run is not None:
-        got = data.get("run")
-        if not isinstance(got, dict):
-            raise CheckpointMismatchError(
-                f"{path}: run: the checkpoint does not say what it optimises (written before "
-                f"jsbcub recorded it); valid: a checkpoint that records {', '.join(run)}, or "
-                f"start afresh in another --run-dir")
-        if dict(run) != got:
-            raise _mismatch(path, "run", dict(run), got)
     return data
 
 
