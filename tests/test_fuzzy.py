@@ -314,14 +314,14 @@ def _mutations():
          r"provenance: missing field\(s\) source"),
         ("missing-input", drop(("inputs", "de")), r"inputs: missing field\(s\) de"),
         ("missing-universe", drop(("outputs", "ki", "universe")),
-         r"outputs\.ki: missing field\(s\) universe"),
+         r"outputs\.ki\.universe: required key missing"),
         ("unknown-set-in-cell", put((*table, "NB", "NB"), "PXP"),
          r"\[de=NB\]\[e=NB\].*unknown set 'X' for ki"),
         ("unknown-row", lambda d: d["rules"]["table"].__setitem__(
             "NX", d["rules"]["table"].pop("NB")), r"unknown set\(s\) NX for de"),
-        ("extra-top-field", put(("comment",), "hi"), r"unknown field\(s\) comment"),
+        ("extra-top-field", put(("comment",), "hi"), r"comment: unknown key"),
         ("extra-set-field", put(("inputs", "e", "sets", "ZE", "width"), 1.0),
-         r"inputs\.e\.sets\.ZE: unknown field\(s\) width"),
+         r"inputs\.e\.sets\.ZE\.width: unknown key"),
         ("six-rows", drop((*table, "PB")), r"has 6 entries, expected 7 .*missing PB"),
         ("six-cells", drop((*table, "ZE", "PS")), r"rules\.table\.ZE: has 6 entries.*missing PS"),
         ("short-cell", put((*table, "ZE", "ZE"), "ZZ"), r"expected 3 consequents"),
@@ -331,7 +331,7 @@ def _mutations():
          r"trimf needs a <= b <= c"),
         ("gap", put(("inputs", "de", "sets", "NS", "params"), [-0.2, -0.1, 0.0]),
          r"inputs\.de: no set covers"),
-        ("wrong-format", put(("format",), "other/9"), r"format 'other/9'"),
+        ("wrong-format", put(("format",), "other/9"), r"format: got the string 'other/9'"),
         ("rows-twice", put(("rules", "columns"), "de"), r"rows and columns must be"),
     ]
 
@@ -352,7 +352,7 @@ def test_bad_rule_file_gives_a_value_error_naming_the_problem(tmp_path, doc, nam
     ('{"format": NaN}', "NaN is not allowed"),
     ('{"a": 1, "a": 2}', r"duplicate key\(s\) a"),
     ("{'format': 1}", "not valid JSON"),
-    ("[]", "expected an object"),
+    ("[]", "input should be a valid dictionary"),
 ])
 def test_rule_file_must_be_plain_json(tmp_path, text, message):
     path = tmp_path / "bad.json"

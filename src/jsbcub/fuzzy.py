@@ -496,6 +496,8 @@ class FuzzyPIDRules:
             data = _load_json(path.read_text(encoding="utf-8"), str(path))
         except ValueError as exc:
             raise InputError(str(exc)) from None
+        from .schema import FuzzyRulesFile, validate
+        validate(FuzzyRulesFile, data, path)    # keys and types first; the rule semantics next
         try:
             return cls(data, convention)
         except ValueError as exc:
