@@ -90,6 +90,9 @@ def test_process_pool_and_dask_give_the_serial_run_on_jsbsim(tmp_path):
     (["--scheduler", "tcp://127.0.0.1:9", "--scheduler-timeout", "1"],
      "cannot reach Dask scheduler tcp://127.0.0.1:9"),
     (["--scheduler", "http://x:1"], "tcp://"),
+    (["--controller", "fuzzy-pid"], "run: the checkpoint is of another run (controller"),
+    (["--objective", "iae"], "objective: checkpoint 'itae', requested 'iae'"),
+    (["--bounds", "-1e6", "1e6"], "valid: |bound| <= 10000"),
 ])
 def test_bad_tuning_input_is_named_and_leaves_the_checkpoint_intact(tmp_path, capsys,
                                                                     argv, match):

@@ -552,6 +552,11 @@ def _gene_bounds(axis: str, bounds: str | Sequence[float] | None
     else:
         raise ValueError(f"bounds: {len(v)} numbers given; give LOW HIGH (every gain) or "
                          f"six numbers (LOW HIGH for Kp, Ki, Kd)")
+    lim = 1e4                    # jsbcub.schema.LIMITS["gain_abs"]: no gain file holds more
+    if not all(math.isfinite(x) and abs(x) <= lim for x in v):
+        from .errors import InputError
+        raise InputError(f"bounds {' '.join(f'{x:g}' for x in v)}: a gain bound outside "
+                         f"[-{lim:g}, {lim:g}]; valid: |bound| <= {lim:g}")
     return b, b
 
 
