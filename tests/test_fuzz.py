@@ -338,6 +338,8 @@ def cli_cases() -> list[Case]:
          ("bounds",)),
         ("tune-bounds-nan", ["tune", "pitch", "--bounds", "nan", "1", "--out", "{out}"],
          ("bounds",)),
+        ("tune-bounds-1e308", ["tune", "pitch", "--bounds", "-1e308", "1e308", "--out",
+                               "{out}"], ("bounds",)),
         ("tune-objective", ["tune", "pitch", "--objective", "itea", "--out", "{out}"],
          ("objective",)),
         ("tune-operators", ["tune", "pitch", "--operators", "magic", "--out", "{out}"],

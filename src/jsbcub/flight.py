@@ -27,6 +27,9 @@ from .io import atomic_write
 from .sim import Simulator
 from .state import INPUT_COLUMNS, INPUT_NAMES, STATE_COLUMNS, STATE_NAMES
 
+MAX_DURATION_S = 3600.0
+"""Longest flight :func:`fly` flies (its log is allocated before the first step)."""
+
 __all__ = ["FlightLog", "fly", "AIR_NAMES", "WIND_NAMES", "REF_UNITS", "TIME_COLUMN",
            "CMD_COLUMNS", "POS_COLUMNS", "ref_column"]
 
@@ -131,6 +134,10 @@ def fly(sim: Simulator, duration_s: float,
         raise ValueError("give either an open-loop command or an autopilot, not both")
     if autopilot is not None and references is None:
         raise ValueError("an autopilot needs references(t)")
+    if not (isinstance(duration_s, int | float) and math.isfinite(duration_s)
+            and 0 <= duration_s <= MAX_DURATION_S):      # the log is allocated up front
+        from .errors import InputError
+        raise InputError(f"duration_s = {duration_s!r}; valid: 0..{MAX_DURATION_S:g} s")
     from .autopilot import Measurement
     n = int(round(duration_s / sim.dt))
     rows = n // log_every + 1

@@ -239,6 +239,8 @@ class AxisFlight:
             raise ValueError(f"unknown test profile {profile!r}; valid: {', '.join(PROFILES)}")
         ref_fn, dur = PROFILES[profile]
         dur = duration_s or dur
+        if not (math.isfinite(dur) and 0 < dur <= 3600.0):     # arrays allocated up front
+            raise ValueError(f"duration_s = {duration_s!r}; valid: (0, 3600] s")
         sim, tr = Simulator(), self.trim
         loop = AxisLoop(axis, spec.build(axis)) if isinstance(spec, ControllerSpec) else spec
         ap = axis_autopilot(axis, loop, tr, self._gains)
