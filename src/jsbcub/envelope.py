@@ -32,8 +32,11 @@ MODE_NAMES = ("short_period", "phugoid", "roll", "spiral", "dutch_roll")
 _SIM = None
 
 
-def _worker_init() -> None:
+def _worker_init(parent_pid: int | None = None, use_prctl: bool = False) -> None:
     global _SIM
+    if parent_pid is not None:        # a kill -9 of the sweep must not leave its workers
+        from .ga.evaluators import die_with_parent
+        die_with_parent(parent_pid, use_prctl)
     from .sim import Simulator
     _SIM = Simulator()
 
@@ -91,7 +94,11 @@ def sweep(airspeeds: Sequence[float] = DEFAULT_AIRSPEEDS,
             if progress:
                 _bar(i + 1, len(grid), t0)
     else:
-        with ProcessPoolExecutor(max_workers=workers, initializer=_worker_init) as ex:
+        import os
+        import threading
+        main = threading.current_thread() is threading.main_thread()
+        with ProcessPoolExecutor(max_workers=workers, initializer=_worker_init,
+                                 initargs=(os.getpid(), main)) as ex:
             futs = {ex.submit(envelope_point, v, h): i for i, (v, h) in enumerate(grid)}
             for n, f in enumerate(as_completed(futs), start=1):
                 results[futs[f]] = f.result()
