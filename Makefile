@@ -2,7 +2,7 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 
-.PHONY: setup run test lint bench aircraft clean constraints
+.PHONY: setup run test lint bench aircraft clean constraints reproduce
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -22,7 +22,11 @@ bench: setup
 	$(PY) scripts/bench_core.py
 
 aircraft: setup
-	$(VENV)/bin/jsbcub build-aircraft
+	$(VENV)/bin/jsbcub build-aircraft --install
+
+# Every committed artifact regenerated from this checkout and diffed (exit 1 on a difference).
+reproduce: setup
+	$(VENV)/bin/jsbcub reproduce --check
 
 # Refresh the tested versions: resolve pyproject's ranges afresh in a throw-away venv (no
 # constraints), pin everything it installed. Then run `make test` before committing.
