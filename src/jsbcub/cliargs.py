@@ -22,6 +22,8 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from .schema import LIMITS
+
 __all__ = ["Parser", "altitude", "airspeed", "duration", "seed", "int_at_least",
            "add_turbulence", "command_line", "ALTITUDE_RANGE_M", "AIRSPEED_RANGE_MPS",
            "MAX_DURATION_S", "MAX_SEED"]
@@ -29,11 +31,11 @@ __all__ = ["Parser", "altitude", "airspeed", "duration", "seed", "int_at_least",
 _NEGATIVE_NUMBER = re.compile(
     r"^-(?:(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE)
 
-#: The trim's altitude range (jsbcub.trim: the model's atmosphere and engine data), m.
-ALTITUDE_RANGE_M = (-100.0, 5000.0)
-#: Airspeeds accepted on the command line, m/s (this airframe trims at about 8-30 m/s;
-#: the trim says why outside that).
-AIRSPEED_RANGE_MPS = (0.0, 100.0)
+#: The trim's altitude range (the model's atmosphere and engine data), m, and the airspeeds
+#: accepted (this airframe trims at about 8-30 m/s; the trim says why outside that): one
+#: definition, jsbcub.schema.LIMITS, for the command line, scenario files and the trim.
+ALTITUDE_RANGE_M = tuple(LIMITS["altitude_m"])
+AIRSPEED_RANGE_MPS = tuple(LIMITS["airspeed_mps"])
 #: Longest flight a command flies, s (a log of 1 h at the logging rate is ~50 MB).
 MAX_DURATION_S = 3600.0
 #: Largest seed (numpy and the turbulence generators take 32-bit seeds).

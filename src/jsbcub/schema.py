@@ -50,8 +50,9 @@ __all__ = ["LIMITS", "validate", "read_json", "read_toml", "format_error", "Scen
            "SLUG_PATTERN", "check_slug", "GAIN_KEYS"]
 
 LIMITS: Mapping[str, Any] = {
-    "airspeed_mps": (8.0, 40.0),
-    "altitude_m": (0.0, 3000.0),
+    # the trim's envelope, the same on the command line (jsbcub.cliargs) and in the trim
+    "airspeed_mps": (0.0, 100.0),
+    "altitude_m": (-100.0, 5000.0),
     "duration_s": 3600.0,
     "gain_abs": 1e4,
     "wind_mps": 40.0,

@@ -117,8 +117,11 @@ def trim(sim: Simulator, airspeed: float = 15.0, altitude: float = 150.0,
             raise TrimError(f"{name} = {val!r} is not a finite number")
     if airspeed <= 0.0:
         raise TrimError(f"airspeed = {airspeed} m/s must be positive")
-    if not (-100.0 <= altitude <= 5000.0):
-        raise TrimError(f"altitude = {altitude} m is outside the model's range -100..5000 m")
+    from .schema import LIMITS
+    lo, hi = LIMITS["altitude_m"]
+    if not (lo <= altitude <= hi):
+        raise TrimError(f"altitude = {altitude} m is outside the model's range "
+                        f"{lo:g}..{hi:g} m")
     if abs(gamma) >= math.radians(30):
         raise TrimError(f"gamma = {gamma:.3f} rad is beyond +/-30 deg")
 
