@@ -275,3 +275,17 @@ def test_anfis_train_writes_out_and_installs_only_when_asked(tmp_path, capsys):
     assert set(got) == {"pitch.json", "data/pitch.npz", "data/pitch.json"}
     assert got["data/pitch.npz"] == (out / "data" / "pitch.npz").read_bytes()   # reused
     assert tree_bytes(MODELS_DIR) == before
+
+
+def test_unwritable_out_fails_before_the_flight_naming_out(
+        capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    """A folder nobody can write in (/proc, even for root) is refused up front, before any
+    simulator is built: one line naming --out, exit 2."""
+    import jsbcub.sim
+
+    def no_work(*a: object, **k: object) -> None:
+        raise AssertionError("a simulator was built before --out was checked")
+    monkeypatch.setattr(jsbcub.sim.Simulator, "__init__", no_work)
+    assert main(["fly", "pitch_step", "--out", "/proc/jsbcub-out/x"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "/proc/jsbcub-out/x" in err and "cannot write" in err

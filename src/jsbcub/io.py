@@ -69,10 +69,21 @@ def write_json(path: Path | str, data: Any) -> Path:
 
 def check_out_dir(path: Path | str) -> Path:
     """`path` as an output folder, checked before any work is done: it must not be an
-    existing file (a missing folder is created when the output is written)."""
+    existing file, and its nearest existing ancestor must be a folder we can write in (a
+    missing folder is created when the output is written; the probe leaves nothing)."""
     out = Path(path)
     if out.exists() and not out.is_dir():
         raise NotADirectoryError(f"output folder {out} exists and is not a folder")
+    anc = out.absolute()
+    while not anc.exists():
+        anc = anc.parent
+    if not anc.is_dir():
+        raise NotADirectoryError(f"output folder {out}: {anc} is a file, not a folder")
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".jsbcub-probe-", dir=anc))
+    except OSError as e:
+        raise PermissionError(f"output folder {out}: cannot write in {anc} "
+                              f"({e.strerror or e})") from None
     return out
 
 
