@@ -106,6 +106,8 @@ def resolve_scenario(name_or_path: str | os.PathLike[str]) -> Path:
     else raises :class:`DataNotFoundError` naming what was looked for and the bundled
     names."""
     raw = os.fspath(name_or_path)
+    if "\x00" in raw:
+        raise DataNotFoundError(f"scenario {raw!r}: a path cannot hold a NUL byte")
     p = Path(raw).expanduser()
     if raw.strip() and p.is_file():
         return p
@@ -113,8 +115,10 @@ def resolve_scenario(name_or_path: str | os.PathLike[str]) -> Path:
     valid = f"bundled scenarios ({scenarios_dir()}): {', '.join(bundled) or 'none'}"
     if not raw.strip():
         raise DataNotFoundError(f"empty scenario name; give a TOML file or one of the {valid}")
-    if p.exists():
+    if p.is_dir():
         raise DataNotFoundError(f"scenario {raw!r} is a folder, not a scenario TOML; {valid}")
+    if p.exists():
+        raise DataNotFoundError(f"scenario {raw!r} is not a regular file; {valid}")
     if raw and len(Path(raw).parts) == 1 and raw not in (".", ".."):
         stem = raw[:-5] if raw.endswith(".toml") else raw
         bundled_file = scenarios_dir() / f"{stem}.toml"
