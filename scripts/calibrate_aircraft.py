@@ -20,7 +20,8 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from jsbcub.airframe import PARAM_PREFIX, load_airframe, update_coefficient_values
-from jsbcub.cli import cmd_build_aircraft, modes_table
+from jsbcub.cli.aircraft import cmd_build_aircraft
+from jsbcub.cli.model import modes_table
 from jsbcub.linearize import linearize
 from jsbcub.modes import THESIS_MODES, analyse_modes
 from jsbcub.sim import Simulator

@@ -220,8 +220,8 @@ def test_tune_writes_its_run_folder_only_and_installs_only_when_asked(tmp_path, 
 
 # -- build-aircraft -------------------------------------------------------------------------
 def test_build_aircraft_writes_out_only(tmp_path, capsys):
-    from jsbcub.cli import _aircraft_dir
-    installed = _aircraft_dir()
+    from jsbcub.cli.aircraft import installed_aircraft_dir
+    installed = installed_aircraft_dir()
     before = tree_bytes(installed)
     assert main(["build-aircraft", "--out", str(tmp_path)]) == 0
     assert {p.name for p in tmp_path.iterdir()} == {"j3cub.xml", "README.md",

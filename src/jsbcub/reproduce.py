@@ -21,7 +21,6 @@ source tree (the scripts and the committed files), not an installed wheel.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import os
@@ -34,9 +33,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-__all__ = ["Target", "TARGETS", "Difference", "compare_files", "run_target",
-           "add_reproduce_parser", "cmd_reproduce", "VOLATILE_PROVENANCE_KEYS",
-           "repo_root"]
+__all__ = ["Target", "TARGETS", "Difference", "TargetResult", "compare_files", "get_target",
+           "run_target", "install_target", "dependency_order", "recorded_runtimes",
+           "record_runtimes", "VOLATILE_PROVENANCE_KEYS", "repo_root"]
 
 # Keys of a `provenance` object that say when, where and by whom a file was made: they
 # change on every run and are not compared. Everything else in provenance (seeds, budgets,
@@ -103,7 +102,7 @@ def _tuned_costs(out: Path) -> None:
 def _model(out: Path) -> None:
     """Trim, modes and effectiveness at the design point (15 m/s, 150 m), as `jsbcub trim
     --json` and `jsbcub modes --json` print them."""
-    from .cli import trim_json
+    from .cli.model import trim_json
     from .io import write_json
     from .linearize import linearize
     from .modes import analyse_modes
@@ -418,7 +417,8 @@ def install_target(target: Target, stage: Path, root: Path) -> list[str]:
     return done
 
 
-def _order(targets: Sequence[Target]) -> list[Target]:
+def dependency_order(targets: Sequence[Target]) -> list[Target]:
+    """`targets` with each one's dependencies among them before it."""
     names = {t.name for t in targets}
     done: list[Target] = []
     seen: set[str] = set()
@@ -436,29 +436,9 @@ def _order(targets: Sequence[Target]) -> list[Target]:
     return done
 
 
-def add_reproduce_parser(sub: Any) -> None:
-    """Register `jsbcub reproduce` on the subcommand parser."""
-    p = sub.add_parser("reproduce", help="regenerate the committed artifacts and diff them",
-                       description=__doc__.splitlines()[0])
-    p.add_argument("targets", nargs="*", metavar="TARGET",
-                   help="targets to run (default: all; see --list)")
-    p.add_argument("--check", action="store_true",
-                   help="exit 1 if any regenerated file differs from the committed one")
-    p.add_argument("--ci", action="store_true",
-                   help="only the targets that fit CI's time (see --list)")
-    p.add_argument("--install", action="store_true",
-                   help="replace the committed files by the regenerated ones, in dependency "
-                        "order")
-    p.add_argument("--list", action="store_true", help="list the targets and exit")
-    p.add_argument("--rtol", type=float, default=0.0,
-                   help="relative tolerance on floats (default 0: the same bits)")
-    p.add_argument("--out", default="runs/reproduce",
-                   help="staging folder (one subfolder per target; default runs/reproduce)")
-    p.add_argument("--json", action="store_true", help="print the results as JSON")
-    p.set_defaults(func=cmd_reproduce)
-
-
-def _runtimes(root: Path) -> dict[str, float]:
+def recorded_runtimes(root: Path) -> dict[str, float]:
+    """Wall time of each target when it was last installed (docs/reproduce-runtimes.json;
+    empty if the file is missing or unreadable)."""
     p = root / "docs" / "reproduce-runtimes.json"
     try:
         return {k: float(v) for k, v in json.loads(p.read_text())["wall_s"].items()}
@@ -466,55 +446,11 @@ def _runtimes(root: Path) -> dict[str, float]:
         return {}
 
 
-def cmd_reproduce(args: argparse.Namespace) -> int:
-    """Regenerate, compare, optionally install; exit 1 on differences with --check."""
-    from .errors import InputError
-    root = repo_root()
-    if not (math.isfinite(args.rtol) and 0.0 <= args.rtol < 1.0):
-        raise InputError(f"--rtol {args.rtol}: valid: a number in [0, 1)")
-    if args.list:
-        times = _runtimes(root)
-        for t in TARGETS:
-            rt = f"{times[t.name]:7.0f} s" if t.name in times else "      ? s"
-            print(f"{t.name:<30}{'ci ' if t.ci else '   '}{rt}  {t.what}")
-        return 0
-    chosen = [get_target(n) for n in args.targets] if args.targets else list(TARGETS)
-    if args.ci:
-        chosen = [t for t in chosen if t.ci]
-    out = Path(args.out)
-    if not out.is_absolute():
-        out = Path.cwd() / out
-    results = []
-    for t in _order(chosen):
-        if not args.json:
-            print(f"{t.name:<30}", end="", flush=True)
-        r = run_target(t, out / t.name, root, args.rtol)
-        results.append(r)
-        if args.install and r.error is None:
-            install_target(t, out / t.name, root)
-        if not args.json:
-            state = "same" if r.ok else ("FAILED " + (r.error or "") if r.error else
-                                         f"DIFFERS ({len(r.differences)})")
-            print(f"{state:<14}{r.wall_s:8.1f} s" + (" installed" if args.install and
-                                                    r.error is None else ""))
-            for d in r.differences[:8]:
-                print(f"    {d}")
-            if len(r.differences) > 8:
-                print(f"    ... {len(r.differences) - 8} more")
-    if args.install:
-        times = _runtimes(root)
-        times.update({r.target: round(r.wall_s, 1) for r in results if r.error is None})
-        from .io import write_json
-        write_json(root / "docs" / "reproduce-runtimes.json",
-                   {"about": "wall time of each `jsbcub reproduce` target when it was last "
-                             "installed (2 cores)", "wall_s": dict(sorted(times.items()))})
-    bad = [r for r in results if not r.ok]
-    if args.json:
-        print(json.dumps({"results": [r.to_dict() for r in results],
-                          "ok": not bad}, indent=2))
-    else:
-        print(f"{len(results) - len(bad)} of {len(results)} targets reproduce"
-              + ("" if not bad else "; differ or failed: " + ", ".join(r.target for r in bad)))
-    if any(r.error for r in results):
-        return 1
-    return 1 if (args.check and bad and not args.install) else 0
+def record_runtimes(root: Path, results: Sequence[TargetResult]) -> None:
+    """Write the wall times of the installed targets into docs/reproduce-runtimes.json."""
+    times = recorded_runtimes(root)
+    times.update({r.target: round(r.wall_s, 1) for r in results if r.error is None})
+    from .io import write_json
+    write_json(root / "docs" / "reproduce-runtimes.json",
+               {"about": "wall time of each `jsbcub reproduce` target when it was last "
+                         "installed (2 cores)", "wall_s": dict(sorted(times.items()))})

@@ -50,7 +50,7 @@ __all__ = ["LIMITS", "validate", "read_json", "read_toml", "format_error", "Scen
            "SLUG_PATTERN", "check_slug", "GAIN_KEYS"]
 
 LIMITS: Mapping[str, Any] = {
-    # the trim's envelope, the same on the command line (jsbcub.cliargs) and in the trim
+    # the trim's envelope, the same on the command line (jsbcub.cli.args) and in the trim
     "airspeed_mps": (0.0, 100.0),
     "altitude_m": (-100.0, 5000.0),
     "duration_s": 3600.0,

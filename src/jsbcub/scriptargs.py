@@ -19,7 +19,7 @@ def script_parser(doc: str, *, artifact: str | None = None, default_out: str | N
     """An ArgumentParser whose description is the script's docstring (not cut after its
     first line) with `--out` and, for a script that makes the committed `artifact`
     (a path relative to the data root, e.g. ``controllers/classical.json``), `--install`."""
-    from .cliargs import Parser  # reads "-1e2" as a number, like the jsbcub command
+    from .cli.args import Parser  # reads "-1e2" as a number, like the jsbcub command
     ap = Parser(description=doc, allow_abbrev=False,
                 formatter_class=argparse.RawDescriptionHelpFormatter)
     if default_out is not None:

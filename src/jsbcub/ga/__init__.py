@@ -18,11 +18,10 @@ penalty, ``objective="mse_overshoot"``).
 
 Modules: :mod:`.operators` (GAOT operators), :mod:`.costs` (ITAE, IAE, ISE, MSE+overshoot,
 fitness transforms), :mod:`.evaluators` (backends), :mod:`.engine` (config, loop,
-checkpoint), :mod:`.compare` (vs differential evolution), :mod:`.surrogate` (cheap test
+checkpoint), :mod:`.versus_de` (vs differential evolution), :mod:`.surrogate` (cheap test
 objectives), :mod:`.plots` (convergence figures).
 """
 
-from .compare import Comparison, compare_with_de
 from .costs import (
     ResponseCost,
     cost_functions,
@@ -74,6 +73,7 @@ from .operators import (
 )
 from .plots import plot_comparison, plot_history
 from .surrogate import PaddedObjective, PIDSurrogate, ShiftedSphere
+from .versus_de import Comparison, compare_with_de
 
 __all__ = [
     "CHECKPOINT_NAME",

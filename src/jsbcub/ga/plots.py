@@ -11,8 +11,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:
-    from .compare import Comparison
     from .engine import GAResult
+    from .versus_de import Comparison
 
 __all__ = ["plot_comparison", "plot_history"]
 

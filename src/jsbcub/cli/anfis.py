@@ -29,13 +29,14 @@ import time
 from pathlib import Path
 from typing import Any
 
-__all__ = ["add_anfis_parser", "cmd_anfis", "substitute_loops"]
+from .args import add_turbulence, airspeed, altitude, command_line, duration, int_at_least
+
+__all__ = ["add_parsers", "cmd_anfis", "substitute_loops"]
 
 
-def add_anfis_parser(subparsers: Any) -> None:
+def add_parsers(subparsers: Any) -> None:
     """Add the ``anfis`` command (with ``list``, ``train``, ``fly``) to a subparsers object
     of argparse; its handler is :func:`cmd_anfis` (set as ``func``)."""
-    from ..cliargs import add_turbulence, airspeed, altitude, duration, int_at_least
     fmt = argparse.RawDescriptionHelpFormatter
     p = subparsers.add_parser("anfis", help="ANFIS controllers (thesis ch. 7): list, train, "
                               "fly", description=__doc__, formatter_class=fmt)
@@ -105,7 +106,7 @@ def cmd_anfis(args: argparse.Namespace) -> int:
 
 
 def _list(args: argparse.Namespace) -> int:
-    from .control import SPECS, trained_controllers
+    from ..anfis.control import SPECS, trained_controllers
     have = set(trained_controllers())
     for s in SPECS.values():
         print(f"{s.name:<24}{'trained' if s.name in have else 'not trained':<13}"
@@ -117,10 +118,9 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _train(args: argparse.Namespace) -> int:
-    from ..cliargs import command_line
+    from ..anfis.control import _models_dir, get_spec, train_controller
     from ..io import check_out_dir, output_set, write_json
     from ..provenance import provenance, write_provenance
-    from .control import _models_dir, get_spec, train_controller
     name = get_spec(args.name).name          # unknown name: the error lists the valid ones
     out = check_out_dir(args.out if args.out is not None else Path("runs") / "anfis" / name)
     installed = _models_dir(None)
@@ -167,8 +167,8 @@ def _train(args: argparse.Namespace) -> int:
 def _plot_trained(path: str, out: Path) -> list[str]:
     """Figs 7.7-7.10 of each output of a trained controller file: training/checking RMSE
     per epoch, MFs before and after training, the surface over its first two inputs."""
-    from .model import ANFIS
-    from .plots import plot_mfs, plot_surface, plot_training
+    from ..anfis.model import ANFIS
+    from ..anfis.plots import plot_mfs, plot_surface, plot_training
     doc = json.loads(Path(path).read_text())
     files = []
     for o in doc["outputs"]:
@@ -187,7 +187,7 @@ def substitute_loops(name: str, loops: list[str]) -> list[str]:
     """A scenario's loop list with controller ``name`` flown: as is if it already names
     ``anfis:<name>``, else with the loops the controller replaces swapped for it (at the
     first one's place). ValueError if the list has none of them."""
-    from .control import get_spec
+    from ..anfis.control import get_spec
     spec = get_spec(name)
     tag = f"anfis:{name}"
     if tag in loops:
@@ -208,9 +208,9 @@ def substitute_loops(name: str, loops: list[str]) -> list[str]:
 
 def _scenarios(args: argparse.Namespace) -> tuple[Any, Any]:
     """(ANFIS scenario, teacher scenario) as Scenario objects."""
+    from ..anfis.control import get_spec, scenario_dict
     from ..resources import resolve_scenario
     from ..scenario import MODERATE_W20_MPS, load_scenario, parse_scenario
-    from .control import get_spec, scenario_dict
     if not args.scenario:
         seed = 11 if args.turbulence is True else args.turbulence   # None: calm air
         kw = {"airspeed_mps": args.airspeed, "altitude_m": args.altitude,
@@ -235,11 +235,10 @@ def _scenarios(args: argparse.Namespace) -> tuple[Any, Any]:
 
 
 def _fly(args: argparse.Namespace) -> int:
-    from ..cliargs import command_line
+    from ..anfis.control import get_spec, models_dir
     from ..io import check_out_dir
     from ..provenance import provenance
     from ..scenario import run_scenario
-    from .control import get_spec, models_dir
     get_spec(args.name)
     sc, teacher = _scenarios(args)
     out = check_out_dir(args.out) if args.out else None

@@ -7,9 +7,10 @@ import json
 import sys
 from pathlib import Path
 
-from .tuning import AXES, CONTROLLER_KINDS, TUNED_DIR
+from ..tuning import AXES, CONTROLLER_KINDS, TUNED_DIR
+from .args import add_turbulence, command_line, int_at_least, seed
 
-__all__ = ["add_tuning_parsers", "cmd_tune", "cmd_compare"]
+__all__ = ["add_parsers", "cmd_tune", "cmd_compare"]
 
 
 def _bounds_arg(v: list[str] | None) -> str | tuple[float, ...] | None:
@@ -32,8 +33,7 @@ def cmd_tune(args: argparse.Namespace) -> int:
     """GA tuning of one loop on JSBSim; prints the tuned gains and their verification.
     Everything goes into the run folder (--out, or the --resume folder); the committed
     controllers/tuned/ file changes only with --install."""
-    from .cliargs import command_line
-    from .tuning import installed_tuned_dir, run_tuning
+    from ..tuning import installed_tuned_dir, run_tuning
     if args.resume is not None and args.out is not None and \
             Path(args.out).resolve() != Path(args.resume).resolve():
         raise ValueError(f"--out {args.out} with --resume {args.resume}: a resumed run "
@@ -79,15 +79,14 @@ def cmd_tune(args: argparse.Namespace) -> int:
 
 def cmd_compare(args: argparse.Namespace) -> int:
     """All controllers of one loop on JSBSim, beside the thesis's Table 6."""
-    from .cliargs import command_line
-    from .compare import compare_loop, comparison_table
-    from .io import check_out_dir, output_set, write_json
-    from .provenance import provenance, write_provenance
+    from ..compare import compare_loop, comparison_table
+    from ..io import check_out_dir, output_set, write_json
+    from ..provenance import provenance, write_provenance
     out = check_out_dir(args.out) if args.out else None
     extra = []
     for name in args.anfis or ():
-        from .anfis.control import build_anfis_loop
-        from .tuning import _flight
+        from ..anfis.control import build_anfis_loop
+        from ..tuning import _flight
         extra.append((f"anfis_{name}", build_anfis_loop(name, _flight(15.0, 150.0,
                                                                       "classical").trim)))
     res = compare_loop(args.loop, args.turbulence, extra, tuned_dir=args.tuned_dir)
@@ -117,9 +116,8 @@ def _positive_float(text: str) -> float:
     return v
 
 
-def add_tuning_parsers(sub: argparse._SubParsersAction) -> None:
+def add_parsers(sub: argparse._SubParsersAction) -> None:
     """Register `tune` and `compare` on the jsbcub subcommand parser."""
-    from .cliargs import add_turbulence, int_at_least, seed
     sp = sub.add_parser(
         "tune", help="GA-tune a loop's PID or fuzzy PID on JSBSim",
         description="GA-tune a loop's PID or fuzzy PID on JSBSim (thesis ch. 6): the 0.087 "

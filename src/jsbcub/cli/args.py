@@ -1,4 +1,5 @@
-"""The argument parser every jsbcub command uses, and its checked argument types.
+"""The argument parser every jsbcub command uses, its checked argument types and the
+options and helpers several command groups share.
 
 :class:`Parser` (argparse.ArgumentParser; subcommand parsers inherit it):
 
@@ -9,7 +10,8 @@
 * the parsed namespace carries ``command_line``, the command as typed (for provenance).
 
 The types (:func:`altitude`, :func:`airspeed`, ...) reject non-finite and out-of-range
-values with the range in the message.
+values with the range in the message. :func:`subcommand`, :func:`add_trim_point` and
+:func:`command_provenance` are the conventions every command group follows.
 """
 
 from __future__ import annotations
@@ -22,11 +24,11 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from .schema import LIMITS
+from ..schema import LIMITS
 
 __all__ = ["Parser", "altitude", "airspeed", "duration", "seed", "int_at_least",
            "add_turbulence", "command_line", "ALTITUDE_RANGE_M", "AIRSPEED_RANGE_MPS",
-           "MAX_DURATION_S", "MAX_SEED"]
+           "MAX_DURATION_S", "MAX_SEED", "subcommand", "add_trim_point", "command_provenance"]
 
 _NEGATIVE_NUMBER = re.compile(
     r"^-(?:(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE)
@@ -135,3 +137,27 @@ def add_turbulence(p: argparse.ArgumentParser, const: Any, const_doc: str) -> No
                    help="fly through MIL-F-8785C moderate Dryden turbulence (W20 = 30 kt) "
                         f"seeded with SEED (0..{MAX_SEED}); without SEED: {const_doc}; "
                         "absent: calm air. Put it after the positional arguments")
+
+
+def subcommand(sub: Any, name: str, help_: str, description: str = "") -> argparse.ArgumentParser:
+    """A subcommand: `help_` in `jsbcub --help`, help and description in its own --help."""
+    return sub.add_parser(name, help=help_, description=(help_[0].upper() + help_[1:]
+                                                          + (". " + description
+                                                             if description else ".")))
+
+
+def add_trim_point(p: argparse.ArgumentParser, json_help: str = "print one JSON object (with "
+                   "provenance) instead of the table") -> None:
+    """``--airspeed``, ``--altitude`` (the trim point, SI) and ``--json``."""
+    p.add_argument("--airspeed", type=airspeed, default=15.0,
+                   help="true airspeed of the trim point, m/s (default 15)")
+    p.add_argument("--altitude", type=altitude, default=150.0,
+                   help="altitude of the trim point above MSL, m (default 150; "
+                        f"{ALTITUDE_RANGE_M[0]:g}..{ALTITUDE_RANGE_M[1]:g})")
+    p.add_argument("--json", action="store_true", help=json_help)
+
+
+def command_provenance(args: argparse.Namespace, **kw: Any) -> dict:
+    """The provenance object of this command (jsbcub.provenance), its command line."""
+    from ..provenance import provenance
+    return provenance(command=command_line(args), **kw)

@@ -1,0 +1,8 @@
+"""`python -m jsbcub.cli ...`: the same as the `jsbcub` command."""
+
+import sys
+
+from . import main
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,71 @@
+"""`jsbcub fly SCENARIO`: fly a scenario TOML and print its tracking metrics."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from .args import add_turbulence, command_provenance, subcommand
+
+__all__ = ["cmd_fly", "add_parsers"]
+
+
+def _default_out(base: str, name: str) -> Path:
+    """``base/name`` for a default output folder: `name` (a scenario's) must be one plain
+    folder name, so that nothing is written outside `base`."""
+    if not name or name in (".", "..") or Path(name).name != name or "\\" in name:
+        raise ValueError(f"scenario name {name!r} is not a plain folder name (letters, "
+                         f"digits, '_', '-', '.'); give --out DIR")
+    return Path(base) / name
+
+
+def cmd_fly(args: argparse.Namespace) -> int:
+    """Fly a scenario TOML: flight.csv, flight.png, metrics.json, provenance.json in exactly
+    --out (default out/fly/SCENARIO_NAME; '' for none)."""
+    from ..io import check_out_dir
+    from ..resources import resolve_scenario
+    from ..scenario import load_scenario, run_scenario
+    sc = load_scenario(resolve_scenario(args.scenario))     # a bare name: a bundled one
+    if args.out is None:
+        out = _default_out("out/fly", sc.name)
+    else:
+        out = Path(args.out) if args.out else None
+    if out is not None:
+        check_out_dir(out)
+    turb = False if args.turbulence is None else args.turbulence
+    seed = sc.seed if turb is True else (None if turb is False else turb)
+    src = Path(sc.source) if Path(sc.source).is_file() else None
+    prov = command_provenance(args, scenario=src,
+                              seeds={"scenario": sc.seed, "turbulence": seed})
+    res = run_scenario(sc, out, turbulence=turb, provenance=prov)
+    if args.json:
+        print(json.dumps(res | {"provenance": prov}, indent=2))
+        return 0
+    print(f"scenario {sc.name}: {'DIVERGED ' + res.get('error', '') if res['diverged'] else 'ok'}")
+    for sig, m in res["metrics"].items():
+        print(f"  {sig:<10}" + "  ".join(f"{k} {v:.4g}" if v is not None else f"{k} -"
+                                        for k, v in m.items()))
+    for sig, d in res.get("decay", {}).items():
+        print(f"  decay {sig}: " + ", ".join(f"{k} {v:.4g}" for k, v in d.items()
+                                             if v is not None))
+    if out:
+        print(f"wrote {out}/flight.csv, flight.png, metrics.json, provenance.json")
+    return 0
+
+
+def add_parsers(sub: Any) -> None:
+    """Register `fly` on the jsbcub subcommand parser."""
+    sp = subcommand(sub, "fly", "fly a scenario TOML (scripts/scenarios/*.toml)",
+                    "Trims, flies the scenario's autopilot and commands, prints the tracking "
+                    "metrics; writes flight.csv, flight.png, metrics.json and provenance.json into "
+                    "exactly --out.")
+    sp.add_argument("scenario", help="scenario TOML file")
+    sp.add_argument("--out", default=None,
+                    help="output folder, exactly (default out/fly/SCENARIO_NAME; '' for "
+                         "no files)")
+    sp.add_argument("--json", action="store_true",
+                    help="print the metrics (with provenance) as one JSON object")
+    add_turbulence(sp, True, "the scenario's own seed")
+    sp.set_defaults(func=cmd_fly)
