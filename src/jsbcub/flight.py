@@ -25,7 +25,14 @@ import numpy as np
 
 from .io import atomic_write
 from .sim import Simulator
-from .state import INPUT_COLUMNS, INPUT_NAMES, STATE_COLUMNS, STATE_NAMES
+from .state import (  # AIR_NAMES, WIND_NAMES: here for the log's readers
+    AIR_NAMES,
+    INPUT_COLUMNS,
+    INPUT_NAMES,
+    STATE_COLUMNS,
+    STATE_NAMES,
+    WIND_NAMES,
+)
 
 MAX_DURATION_S = 3600.0
 """Longest flight :func:`fly` flies (its log is allocated before the first step)."""
@@ -39,10 +46,6 @@ CMD_COLUMNS = tuple(f"cmd_{n}_delta_{c.rsplit('_', 1)[1]}"
                     for n, c in zip(INPUT_NAMES, INPUT_COLUMNS, strict=True))
 #: Actuator positions, absolute (throttle 0..1, surfaces rad).
 POS_COLUMNS = tuple(f"pos_{c}" for c in INPUT_COLUMNS)
-AIR_NAMES = ("airspeed_mps", "alpha_rad", "beta_rad", "altitude_m", "propeller_rpm",
-             "thrust_n")
-WIND_NAMES = ("wind_n_mps", "wind_e_mps", "wind_d_mps", "gust_p_radps", "gust_q_radps",
-              "gust_r_radps")
 #: Unit suffix of each reference signal's column (``ref_theta_rad``).
 REF_UNITS = {"theta": "rad", "altitude": "m", "airspeed": "mps", "heading": "rad",
              "phi": "rad", "beta": "rad", "gamma": "rad", "psi": "rad"}

@@ -254,8 +254,7 @@ Command = Annotated[ConstantCommand | StepCommand | RampCommand | DoubletCommand
 
 
 def _log_signals() -> tuple[str, ...]:
-    from .flight import AIR_NAMES, WIND_NAMES
-    from .state import INPUT_NAMES, STATE_NAMES
+    from .state import AIR_NAMES, INPUT_NAMES, STATE_NAMES, WIND_NAMES
     return (*STATE_NAMES, *AIR_NAMES, *WIND_NAMES, *(f"cmd_{n}" for n in INPUT_NAMES),
             *(f"pos_{n}" for n in INPUT_NAMES))
 

@@ -20,7 +20,8 @@ from dataclasses import dataclass
 
 __all__ = ["Signal", "STATES", "INPUTS", "STATE_NAMES", "INPUT_NAMES", "state_index",
            "input_index", "LONGITUDINAL_STATES", "LONGITUDINAL_INPUTS", "LATERAL_STATES",
-           "LATERAL_INPUTS", "UNIT_SUFFIX", "column_name", "STATE_COLUMNS", "INPUT_COLUMNS"]
+           "LATERAL_INPUTS", "UNIT_SUFFIX", "column_name", "STATE_COLUMNS", "INPUT_COLUMNS",
+           "AIR_NAMES", "WIND_NAMES"]
 
 
 @dataclass(frozen=True)
@@ -68,6 +69,13 @@ def column_name(sig: Signal) -> str:
 
 STATE_COLUMNS: tuple[str, ...] = tuple(column_name(s) for s in STATES)
 INPUT_COLUMNS: tuple[str, ...] = tuple(column_name(s) for s in INPUTS)
+
+#: Air data logged beside the state (SI): the flight log's and the schema's names.
+AIR_NAMES = ("airspeed_mps", "alpha_rad", "beta_rad", "altitude_m", "propeller_rpm",
+             "thrust_n")
+#: The wind JSBSim applied (NED, m/s) and the rotational gust (body, rad/s).
+WIND_NAMES = ("wind_n_mps", "wind_e_mps", "wind_d_mps", "gust_p_radps", "gust_q_radps",
+              "gust_r_radps")
 
 LONGITUDINAL_STATES = ("u", "w", "q", "theta")
 LONGITUDINAL_INPUTS = ("elevator", "throttle")
