@@ -17,8 +17,9 @@ arithXover 4, unifMutation 8, 220 generations (Appendix C: 70, MSE with an overs
 penalty, ``objective="mse_overshoot"``).
 
 Modules: :mod:`.operators` (GAOT operators), :mod:`.costs` (ITAE, IAE, ISE, MSE+overshoot,
-fitness transforms), :mod:`.evaluators` (backends), :mod:`.engine` (config, loop,
-checkpoint), :mod:`.versus_de` (vs differential evolution), :mod:`.surrogate` (cheap test
+fitness transforms), :mod:`.evaluators` (backends), :mod:`.config` (GAConfig, operator
+specs, bounds), :mod:`.engine` (the loop), :mod:`.checkpoint` (the checkpoint file),
+:mod:`.versus_de` (vs differential evolution), :mod:`.surrogate` (cheap test
 objectives), :mod:`.plots` (convergence figures).
 """
 

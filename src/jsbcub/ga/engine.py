@@ -29,21 +29,9 @@ excursions (every operator stays inside its bounds in exact arithmetic).
 counter starts at 1 and maxGenTerm(n) stops when it reaches n, i.e. after n - 1 cycles: to
 mirror the thesis's ``termOps=220`` literally, pass ``generations=219``.
 
-Checkpoint (JSON, one file ``ga_checkpoint.json`` in ``checkpoint_dir``, rewritten atomically
-after generation 0 and after every generation): format tag and version, the config, the
-generation, the evaluation count, the full generator state (``bit_generator.state``), the
-population, its costs and fitness, the history, the best individual, library versions and a
-UTC time stamp, and optionally what the run optimises (``run``: e.g. the loop, controller
-kind and objective of ``jsbcub tune``), checked on resume like the config. Non-finite
-floats are stored as the strings "inf", "-inf", "nan"; finite floats use Python's round-trip
-repr, so a resumed run continues bit for bit. ``run()`` does not replace an existing
-checkpoint unless told to (``overwrite=True``); ``resume()`` refuses a checkpoint of another
-config or run, and one that does not match the declared schema
-(:class:`jsbcub.schema.CheckpointFile`). Every input error is raised before the checkpoint
-is touched: a refused resume leaves it byte-identical.
-
-Sizes are bounded (:data:`MAX_POP_SIZE`, :data:`MAX_GENERATIONS`) so that a mistyped size
-fails at once instead of exhausting memory.
+The run's settings and their checks are :mod:`.config` (:class:`GAConfig`); the checkpoint
+file written after every generation, from which a resumed run continues bit for bit, is
+:mod:`.checkpoint`. Both are re-exported here.
 """
 
 from __future__ import annotations
@@ -53,16 +41,40 @@ import json
 import math
 import platform
 import sys
-from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass, field, fields
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
 
 import numpy as np
 
-from ..errors import InputError
 from ..io import write_json
-from .costs import cost_functions, cost_to_fitness, fitness_transforms
+from .checkpoint import (
+    CHECKPOINT_NAME,
+    FORMAT,
+    VERSION,
+    CheckpointError,
+    CheckpointMismatchError,
+    decode_float,
+    decode_floats,
+    encode_float,
+    encode_floats,
+    load_checkpoint,
+    verify_checkpoint,
+)
+from .config import (
+    CROSSOVER_NAMES,
+    GAOT_DEFAULT_MUTATIONS,
+    MAX_GENERATIONS,
+    MAX_POP_SIZE,
+    MUTATION_NAMES,
+    THESIS_BOUNDS,
+    THESIS_INIT_BOUNDS,
+    GAConfig,
+    OperatorSpec,
+    _is_int,
+)
+from .costs import cost_to_fitness
 from .operators import (
     arith_xover,
     multi_non_unif_mutation,
@@ -91,192 +103,6 @@ __all__ = [
     "resume",
     "verify_checkpoint",
 ]
-
-CHECKPOINT_NAME = "ga_checkpoint.json"
-_FORMAT = "jsbcub.ga.checkpoint"
-_VERSION = 1
-
-CROSSOVER_NAMES = ("arithXover",)
-MUTATION_NAMES = ("unifMutation", "nonUnifMutation", "multiNonUnifMutation")
-
-Bounds = tuple[tuple[float, float], ...]
-THESIS_BOUNDS: Bounds = ((-100.0, 100.0),) * 3     # sec. 6.5.3, search
-THESIS_INIT_BOUNDS: Bounds = ((0.0, 40.0),) * 3     # sec. 6.5.2, initial population
-MAX_POP_SIZE = 10_000
-MAX_GENERATIONS = 100_000
-MAX_GENES = 64
-
-
-class CheckpointError(InputError):
-    """A checkpoint that cannot be used: missing, corrupt, of another format, or (in
-    :class:`CheckpointMismatchError`) of another run (exit 2)."""
-
-
-class CheckpointMismatchError(CheckpointError):
-    """The checkpoint was written by a run with a different configuration."""
-
-
-def _is_int(v: object) -> bool:
-    return isinstance(v, int | np.integer) and not isinstance(v, bool)
-
-
-@dataclass(frozen=True)
-class OperatorSpec:
-    """One GAOT operator and its options row: ``name`` applied ``count`` times a generation.
-
-    ``gmax`` and ``b`` are nonUnifMutation/multiNonUnifMutation's [n Gmax b] (gmax None:
-    the run's ``generations``; b = 3 is GAOT's default); other operators ignore them.
-    """
-
-    name: str
-    count: int
-    gmax: int | None = None
-    b: float = 3.0
-
-    def __post_init__(self) -> None:
-        if self.name not in CROSSOVER_NAMES + MUTATION_NAMES:
-            raise ValueError(f"unknown GA operator {self.name!r}; valid: "
-                             f"{', '.join(CROSSOVER_NAMES + MUTATION_NAMES)}")
-        if not _is_int(self.count) or not 0 <= self.count <= MAX_POP_SIZE:
-            raise ValueError(f"{self.name} count must be an integer >= 0, got {self.count!r}"
-                             f"; valid: 0..{MAX_POP_SIZE}")
-        if self.gmax is not None and (not _is_int(self.gmax) or self.gmax < 1):
-            raise ValueError(f"{self.name} gmax must be an integer >= 1, got {self.gmax!r}")
-        if not (isinstance(self.b, int | float) and math.isfinite(self.b) and self.b > 0):
-            raise ValueError(f"{self.name} b must be a finite number > 0, got {self.b!r}")
-        object.__setattr__(self, "count", int(self.count))
-        object.__setattr__(self, "gmax", None if self.gmax is None else int(self.gmax))
-        object.__setattr__(self, "b", float(self.b))
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"name": self.name, "count": self.count, "gmax": self.gmax, "b": self.b}
-
-    @classmethod
-    def coerce(cls, v: OperatorSpec | Mapping[str, Any] | Iterable[Any]) -> OperatorSpec:
-        """An OperatorSpec from itself, a dict of its fields or a tuple (name, count, ...)."""
-        if isinstance(v, OperatorSpec):
-            return v
-        if isinstance(v, Mapping):
-            return cls(**v)
-        return cls(*v)
-
-
-GAOT_DEFAULT_MUTATIONS = (OperatorSpec("multiNonUnifMutation", 6),
-                          OperatorSpec("nonUnifMutation", 4),
-                          OperatorSpec("unifMutation", 4))
-"""GAOT's default mutation counts and order (its boundaryMutation, 4, is not implemented)."""
-
-
-def _as_bounds(name: str, value: Any) -> Bounds:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a sequence of (low, high) pairs, got {value!r}"
-                         ) from None
-    if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 1:
-        raise ValueError(f"{name} must be a sequence of (low, high) pairs, one per gene; "
-                         f"got shape {arr.shape}")
-    for i, (lo, hi) in enumerate(arr):
-        if not (math.isfinite(lo) and math.isfinite(hi)):
-            raise ValueError(f"{name}[{i}] must be finite, got ({lo}, {hi})")
-        if lo > hi:
-            raise ValueError(f"{name}[{i}]: low {lo} > high {hi}")
-    return tuple((float(lo), float(hi)) for lo, hi in arr)
-
-
-@dataclass(frozen=True)
-class GAConfig:
-    """Everything that determines a run. Defaults: the thesis's GA (sec. 6.5).
-
-    bounds: search bounds per gene (thesis [-100 100]); init_bounds: bounds of the uniform
-    initial population (thesis [0 40]), inside the search bounds; pop_size: N (thesis 80,
-    250 for plain PID); generations: reproduction cycles (see the module docstring on
-    maxGenTerm); select_q: normGeomSelect's q; crossovers, mutations: GAOT's xOverFNs/xOverOps
-    and mutFNs/mutOps, in application order; seed: of PCG64; fitness: the cost -> fitness
-    transform ("neg" or "inv"); objective: name of the cost function in ``cost_functions``
-    the evaluator applies (recorded, validated; None for a custom objective).
-    """
-
-    bounds: Bounds = THESIS_BOUNDS
-    init_bounds: Bounds = THESIS_INIT_BOUNDS
-    pop_size: int = 80
-    generations: int = 220
-    select_q: float = 0.08
-    crossovers: tuple[OperatorSpec, ...] = (OperatorSpec("arithXover", 4),)
-    mutations: tuple[OperatorSpec, ...] = (OperatorSpec("unifMutation", 8),)
-    seed: int = 0
-    fitness: str = "neg"
-    objective: str | None = None
-
-    def __post_init__(self) -> None:
-        bounds = _as_bounds("bounds", self.bounds)
-        init = _as_bounds("init_bounds", self.init_bounds)
-        if len(init) != len(bounds):
-            raise ValueError(f"init_bounds has {len(init)} genes but bounds has {len(bounds)}")
-        for i, ((lo, hi), (ilo, ihi)) in enumerate(zip(bounds, init, strict=True)):
-            if ilo < lo or ihi > hi:
-                raise ValueError(f"init_bounds[{i}] ({ilo}, {ihi}) lies outside bounds[{i}] "
-                                 f"({lo}, {hi})")
-        if not _is_int(self.pop_size) or not 2 <= self.pop_size <= MAX_POP_SIZE:
-            raise ValueError(f"pop_size must be an integer >= 2, got {self.pop_size!r}; "
-                             f"valid: 2..{MAX_POP_SIZE}")
-        if not _is_int(self.generations) or not 0 <= self.generations <= MAX_GENERATIONS:
-            raise ValueError(f"generations must be an integer >= 0, got {self.generations!r}"
-                             f"; valid: 0..{MAX_GENERATIONS}")
-        if len(bounds) > MAX_GENES:
-            raise ValueError(f"bounds: {len(bounds)} genes; valid: 1..{MAX_GENES}")
-        if not (isinstance(self.select_q, int | float) and 0.0 < self.select_q < 1.0):
-            raise ValueError(f"select_q (normGeomSelect q) must be in (0, 1), "
-                             f"got {self.select_q!r}")
-        if not _is_int(self.seed) or self.seed < 0:
-            raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
-        if self.fitness not in fitness_transforms:
-            raise ValueError(f"unknown fitness transform {self.fitness!r}; valid: "
-                             f"{', '.join(sorted(fitness_transforms))}")
-        if self.objective is not None and self.objective not in cost_functions:
-            raise ValueError(f"unknown objective {self.objective!r}; valid objectives: "
-                             f"{', '.join(sorted(cost_functions))}")
-        xo = tuple(OperatorSpec.coerce(o) for o in self.crossovers)
-        mu = tuple(OperatorSpec.coerce(o) for o in self.mutations)
-        for o in xo:
-            if o.name not in CROSSOVER_NAMES:
-                raise ValueError(f"{o.name} is not a crossover; crossovers: {CROSSOVER_NAMES}")
-        for o in mu:
-            if o.name not in MUTATION_NAMES:
-                raise ValueError(f"{o.name} is not a mutation; mutations: {MUTATION_NAMES}")
-        for k, v in (("bounds", bounds), ("init_bounds", init), ("crossovers", xo),
-                     ("mutations", mu), ("pop_size", int(self.pop_size)),
-                     ("generations", int(self.generations)), ("seed", int(self.seed)),
-                     ("select_q", float(self.select_q))):
-            object.__setattr__(self, k, v)
-
-    @property
-    def n_genes(self) -> int:
-        return len(self.bounds)
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dict (lists for tuples)."""
-        return {
-            "bounds": [list(b) for b in self.bounds],
-            "init_bounds": [list(b) for b in self.init_bounds],
-            "pop_size": self.pop_size,
-            "generations": self.generations,
-            "select_q": self.select_q,
-            "crossovers": [o.to_dict() for o in self.crossovers],
-            "mutations": [o.to_dict() for o in self.mutations],
-            "seed": self.seed,
-            "fitness": self.fitness,
-            "objective": self.objective,
-        }
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> GAConfig:
-        """Inverse of :meth:`to_dict`; unknown keys -> ValueError."""
-        names = {f.name for f in fields(cls)}
-        extra = set(d) - names
-        if extra:
-            raise ValueError(f"unknown GAConfig keys: {sorted(extra)}")
-        return cls(**d)
 
 
 @dataclass(frozen=True)
@@ -334,94 +160,11 @@ class _State:
     hist: dict[str, list[float]] = field(default_factory=lambda: {k: [] for k in _HIST_KEYS})
 
 
-def _enc(v: float) -> float | str:
-    v = float(v)
-    if math.isfinite(v):
-        return v
-    return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf")
-
-
-def _dec(v: float | str) -> float:
-    if isinstance(v, str):
-        if v not in ("inf", "-inf", "nan"):
-            raise CheckpointError(f"bad float {v!r} in checkpoint")
-        return float(v)
-    return float(v)
-
-
-def _enc_list(a: Iterable[float]) -> list[float | str]:
-    return [_enc(v) for v in a]
-
-
-def _dec_array(a: Iterable[float | str]) -> np.ndarray:
-    return np.array([_dec(v) for v in a], dtype=float)
-
 
 def _finite_mean(a: np.ndarray) -> float:
     f = a[np.isfinite(a)]
     return float(np.mean(f)) if f.size else math.nan
 
-
-def load_checkpoint(checkpoint_dir: Path | str) -> dict[str, Any]:
-    """The checkpoint in `checkpoint_dir` as a dict (plain JSON, nothing executed), checked
-    against :class:`jsbcub.schema.CheckpointFile`."""
-    from ..schema import CheckpointFile, read_json, validate
-    path = Path(checkpoint_dir) / CHECKPOINT_NAME
-    if not path.is_file():
-        raise CheckpointError(f"{path}: no GA checkpoint there; valid: the folder of an "
-                              f"interrupted run (it holds {CHECKPOINT_NAME})")
-    try:
-        data = read_json(path, "GA checkpoint")
-    except InputError as exc:
-        raise CheckpointError(str(exc)) from None
-    if not isinstance(data, dict) or data.get("format") != _FORMAT:
-        raise CheckpointError(f"{path}: format: not a {_FORMAT} file; valid: a checkpoint "
-                              f"written by jsbcub.ga")
-    if data.get("version") != _VERSION:
-        raise CheckpointError(f"{path}: version: checkpoint version {data.get('version')!r}; "
-                              f"valid: {_VERSION} (the version this code reads)")
-    try:
-        validate(CheckpointFile, data, path)
-    except InputError as exc:
-        raise CheckpointError(str(exc)) from None
-    return data
-
-
-def _mismatch(path: Path | None, what: str, want: Mapping[str, Any],
-              have: Mapping[str, Any]) -> CheckpointMismatchError:
-    keys = sorted(set(want) | set(have), key=lambda k: (k not in want, k))
-    diff = "; ".join(f"{k}: checkpoint {have.get(k)!r}, requested {want.get(k)!r}"
-                     for k in keys if want.get(k) != have.get(k))
-    return CheckpointMismatchError(f"{path}: {what}: the checkpoint is of another run "
-                                   f"({diff}); valid: resume with the options it was started "
-                                   f"with, or a fresh run in another folder")
-
-
-def verify_checkpoint(checkpoint_dir: Path | str, config: GAConfig,
-                      run: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """The checkpoint of `checkpoint_dir` if it continues the run of `config` (and, if
-    given, of `run`: what the run optimises); CheckpointError or CheckpointMismatchError
-    otherwise. Reads only: nothing is written."""
-    data = load_checkpoint(checkpoint_dir)
-    path = Path(checkpoint_dir) / CHECKPOINT_NAME
-    if run is not None:            # what it optimises first: the clearest difference
-        got = data.get("run")
-        if not isinstance(got, dict):
-            raise CheckpointMismatchError(
-                f"{path}: run: the checkpoint does not say what it optimises (written before "
-                f"jsbcub recorded it); valid: a checkpoint that records {', '.join(run)}, or "
-                f"a fresh run in another folder")
-        if dict(run) != got:
-            raise _mismatch(path, "run", dict(run), got)
-    try:
-        stored = GAConfig.from_dict(data["config"])
-    except (KeyError, TypeError, ValueError) as exc:
-        raise CheckpointError(f"{path}: config: unreadable ({exc}); valid: a GAConfig "
-                              f"dict") from None
-    want, have = config.to_dict(), stored.to_dict()
-    if want != have:
-        raise _mismatch(path, "config", want, have)
-    return data
 
 
 class GeneticAlgorithm:
@@ -586,19 +329,19 @@ class GeneticAlgorithm:
     def _snapshot(self, st: _State, fit: np.ndarray) -> dict[str, Any]:
         ib = int(np.argmax(fit))
         return {
-            "format": _FORMAT,
-            "version": _VERSION,
+            "format": FORMAT,
+            "version": VERSION,
             "config": self.config.to_dict(),
             **({} if self.run_info is None else {"run": self.run_info}),
             "generation": st.generation,
             "n_evaluations": st.n_evals,
             "rng_state": st.rng.bit_generator.state,
-            "population": [_enc_list(row) for row in st.pop],
-            "costs": _enc_list(st.costs),
-            "fitness": _enc_list(fit),
-            "history": {k: (v if k in ("generation", "evaluations") else _enc_list(v))
+            "population": [encode_floats(row) for row in st.pop],
+            "costs": encode_floats(st.costs),
+            "fitness": encode_floats(fit),
+            "history": {k: (v if k in ("generation", "evaluations") else encode_floats(v))
                         for k, v in st.hist.items()},
-            "best": {"x": _enc_list(st.pop[ib]), "cost": _enc(st.costs[ib])},
+            "best": {"x": encode_floats(st.pop[ib]), "cost": encode_float(st.costs[ib])},
             "written_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
             "versions": {"python": platform.python_version(), "numpy": np.__version__},
         }
@@ -608,15 +351,15 @@ class GeneticAlgorithm:
         try:
             rng = np.random.Generator(np.random.PCG64())
             rng.bit_generator.state = data["rng_state"]
-            pop = np.array([[_dec(v) for v in row] for row in data["population"]],
+            pop = np.array([[decode_float(v) for v in row] for row in data["population"]],
                            dtype=float)
-            costs = _dec_array(data["costs"])
+            costs = decode_floats(data["costs"])
             st = _State(generation=int(data["generation"]), pop=pop, costs=costs, rng=rng,
                         n_evals=int(data["n_evaluations"]))
             for k in _HIST_KEYS:
                 vals = data["history"][k]
                 st.hist[k] = ([int(v) for v in vals] if k in ("generation", "evaluations")
-                              else [_dec(v) for v in vals])
+                              else [decode_float(v) for v in vals])
         except (KeyError, TypeError, ValueError) as exc:
             raise CheckpointError(f"{path}: unreadable state ({exc}); valid: a checkpoint "
                                   f"written by jsbcub.ga") from None
