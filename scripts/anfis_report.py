@@ -31,10 +31,9 @@ from jsbcub.anfis.control import (  # noqa: E402
     MODELS_DIR,
     SPECS,
     THESIS_RMSE,
-    scenario_dict,
-    train_controller,
 )
 from jsbcub.anfis.data import Dataset  # noqa: E402
+from jsbcub.anfis.train import scenario_dict, train_controller  # noqa: E402
 from jsbcub.io import write_json  # noqa: E402
 from jsbcub.provenance import provenance  # noqa: E402
 from jsbcub.scenario import parse_scenario, run_scenario  # noqa: E402

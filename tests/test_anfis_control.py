@@ -18,9 +18,9 @@ from jsbcub.anfis.control import (
     SPECS,
     build_anfis_loop,
     models_dir,
-    scenario_dict,
 )
 from jsbcub.anfis.data import Dataset, record_dataset, training_turbulence_seed
+from jsbcub.anfis.train import scenario_dict
 from jsbcub.cli import main
 from jsbcub.scenario import ScenarioError, parse_scenario, run_scenario
 

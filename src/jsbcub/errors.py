@@ -16,8 +16,8 @@ that cannot be written), 3 a diverged flight.
 
 from __future__ import annotations
 
-__all__ = ["InputError", "DivergenceError", "EXIT_INPUT", "EXIT_DIVERGED", "one_line",
-           "describe_os_error"]
+__all__ = ["InputError", "ScenarioError", "DivergenceError", "EXIT_INPUT", "EXIT_DIVERGED",
+           "one_line", "describe_os_error"]
 
 EXIT_INPUT = 2
 EXIT_DIVERGED = 3
@@ -34,6 +34,10 @@ class InputError(ValueError):
 
     def __init__(self, message: str) -> None:
         super().__init__(one_line(message))
+
+
+class ScenarioError(InputError):
+    """An invalid scenario file: names the file, the key path and what is valid (exit 2)."""
 
 
 class DivergenceError(RuntimeError):

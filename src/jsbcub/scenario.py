@@ -28,28 +28,19 @@ from typing import Any
 
 import numpy as np
 
-from .autopilot import (
-    AirspeedHold,
-    AirspeedPitchHold,
-    AltitudeHold,
-    AltitudeHoldThrottle,
-    Autopilot,
-    FlightPathHold,
-    HeadingHold,
-    Loop,
-    PitchAttitude,
-    PitchRateDamper,
-    RollAttitude,
-    SideslipHold,
-    YawDamper,
+from .errors import InputError, ScenarioError
+from .loops import (  # the loop registry; re-exported for earlier importers
+    CONTROLLERS_DIR,
+    LOOP_BUILDERS,  # noqa: F401
+    build_autopilot,
+    check_loop_files,
+    check_loop_names,
+    load_gains,
 )
-from .errors import InputError
-from .resources import _at_import, controllers_dir
 
 __all__ = ["Scenario", "ScenarioError", "load_scenario", "Command", "build_autopilot",
            "load_gains", "CONTROLLERS_DIR", "SIGNALS", "run_scenario"]
 
-CONTROLLERS_DIR = _at_import("controllers")     # jsbcub.resources; controllers_dir() at call
 AIRSPEED_STEP_WINDOW_S = 30.0
 MODERATE_W20_MPS = 30 * 0.514444    # MIL-F-8785C low-altitude "moderate": W20 = 30 kt
 SIGNALS = ("theta", "altitude", "airspeed", "heading", "phi", "beta", "gamma")
@@ -61,10 +52,6 @@ COMMAND_TYPES = {"constant": {"value"}, "step": {"at_s", "value"},
                  "doublet": {"start_s", "half_period_s", "value"},
                  "waypoints": {"times_s", "values"}}
 """Parameters of each command type (the schema, jsbcub.schema.ScenarioFile, checks them)."""
-
-
-class ScenarioError(InputError):
-    """An invalid scenario file: names the file, the key path and what is valid (exit 2)."""
 
 
 @dataclass
@@ -128,6 +115,7 @@ def parse_scenario(d: dict, source: str = "<dict>") -> Scenario:
     from .schema import ScenarioFile, validate
     try:
         m = validate(ScenarioFile, d, source)
+        check_loop_names(m.controller.loops, source)     # the registry knows the names
     except InputError as e:
         raise ScenarioError(str(e)) from None
     env = dict(d.get("environment") or {})     # as written: the schema checked every key
@@ -149,146 +137,6 @@ def parse_scenario(d: dict, source: str = "<dict>") -> Scenario:
                     decay=list(m.outputs.decay), model_following=m.outputs.model_following,
                     airspeed_step_cost=m.outputs.airspeed_step_cost,
                     description=m.description, source=source)
-
-
-# -- controllers from gain files ------------------------------------------------------------
-def load_gains(name: str) -> dict[str, dict[str, float]]:
-    """Gains per loop from controllers/<name>.json ("classical": designed by
-    scripts/design_classical.py; "thesis": the thesis's own, docs/thesis.md#classical-loops)."""
-    path = controllers_dir() / f"{name}.json"
-    if not path.is_file():
-        raise FileNotFoundError(f"gain file not found: {path} (run scripts/design_classical.py"
-                                f" for classical.json)")
-    from .schema import GainFile, read_json, validate
-    doc = validate(GainFile, read_json(path, "gain file"), path)
-    gains = {k: dict(v.gains) for k, v in doc.loops.items()}
-    if name != "classical":          # loops the source does not give: ours
-        gains = load_gains("classical") | gains
-    return gains
-
-
-def _pitch(g: dict, name: str) -> Loop:
-    lp = PitchAttitude(g[name]["kp"], g[name]["ki"], g[name].get("kd", 0.0))
-    lp.pid.b = g[name].get("b", 1.0)
-    return lp
-
-
-def _schedule_points() -> list[dict]:
-    path = controllers_dir() / "pitch_schedule.json"
-    if not path.is_file():
-        raise FileNotFoundError(f"gain schedule not found: {path} (run "
-                                f"scripts/design_schedule.py)")
-    from .schema import ScheduleFile, read_json, validate
-    validate(ScheduleFile, doc := read_json(path, "gain schedule"), path)
-    return doc["points"]
-
-
-def _scheduled_pitch(g: dict, tr) -> Loop:
-    from .schedule import GainTable, ScheduledPitchAttitude
-    return ScheduledPitchAttitude(GainTable.from_points(_schedule_points()))
-
-
-def _frozen_airspeed(tr) -> Loop:
-    """The schedule's airspeed PI frozen at its 15 m/s, 150 m value: the fixed-gain
-    comparison that isolates the effect of scheduling."""
-    from .schedule import GainTable
-    g = GainTable.from_points(_schedule_points(), "airspeed_gains")(15.0, 150.0)
-    return AirspeedHold(g["kp"], g["ki"], trim_airspeed=tr.airspeed_mps)
-
-
-def _scheduled_airspeed(g: dict, tr) -> Loop:
-    from .schedule import GainTable, ScheduledAirspeedHold
-    return ScheduledAirspeedHold(GainTable.from_points(_schedule_points(), "airspeed_gains"),
-                                 trim_airspeed=tr.airspeed_mps)
-
-
-LOOP_BUILDERS = {
-    "pitch_attitude_scheduled": _scheduled_pitch,
-    "airspeed_hold_scheduled": _scheduled_airspeed,
-    "airspeed_hold_schedule_frozen": lambda g, tr: _frozen_airspeed(tr),
-    "pitch_rate_damper": lambda g, tr: PitchRateDamper(g["pitch_rate_damper"]["kq"]),
-    "pitch_attitude_pi": lambda g, tr: _pitch(g, "pitch_attitude_pi"),
-    "pitch_attitude_pid": lambda g, tr: _pitch(g, "pitch_attitude_pid"),
-    "flight_path_hold": lambda g, tr: FlightPathHold(g["flight_path_hold"]["kp"],
-                                                     g["flight_path_hold"]["ki"],
-                                                     theta_trim=tr.theta_rad),
-    "airspeed_hold": lambda g, tr: AirspeedHold(g["airspeed_hold"]["kp"],
-                                                g["airspeed_hold"]["ki"],
-                                                trim_airspeed=tr.airspeed_mps),
-    "altitude_hold": lambda g, tr: AltitudeHold(g["altitude_hold"]["kp"],
-                                                g["altitude_hold"]["ki"],
-                                                g["altitude_hold"]["k_hdot"],
-                                                theta_trim=tr.theta_rad,
-                                                limit=g["altitude_hold"].get("theta_limit",
-                                                                             0.26)),
-    "altitude_hold_throttle": lambda g, tr: AltitudeHoldThrottle(
-        g["altitude_hold_throttle"]["kp"], g["altitude_hold_throttle"]["ki"]),
-    "airspeed_pitch_hold": lambda g, tr: AirspeedPitchHold(
-        g["altitude_hold_throttle"]["kv_theta"], g["altitude_hold_throttle"]["kiv_theta"],
-        theta_trim=tr.theta_rad, trim_airspeed=tr.airspeed_mps),
-    "yaw_damper": lambda g, tr: YawDamper(g["yaw_damper"]["k"], g["yaw_damper"]["cutoff"]),
-    "yaw_damper_static": lambda g, tr: YawDamper(g["yaw_damper_static"]["k"], 0.0),
-    "roll_attitude": lambda g, tr: RollAttitude(g["roll_attitude"]["k_phi"],
-                                                g["roll_attitude"]["ki_phi"],
-                                                g["roll_attitude"]["k_p"]),
-    "heading_hold": lambda g, tr: HeadingHold(g["heading_hold"]["kp"],
-                                              g["heading_hold"]["ki"],
-                                              g["heading_hold"].get("bank_limit",
-                                                                    math.radians(30))),
-    "sideslip_hold": lambda g, tr: SideslipHold(g["heading_hold"]["k_beta"],
-                                                g["heading_hold"]["ki_beta"]),
-}
-
-
-ANFIS_PREFIX = "anfis:"
-
-
-def _anfis_name(loop: str) -> str:
-    """The model name of an ``anfis:<name>`` loop, '' for any other loop."""
-    return loop[len(ANFIS_PREFIX):] if loop.startswith(ANFIS_PREFIX) else ""
-
-
-def _build_loop(name: str, g: dict, tr) -> Loop:
-    if _anfis_name(name):
-        from .anfis.control import build_anfis_loop
-        return build_anfis_loop(_anfis_name(name), tr)
-    return LOOP_BUILDERS[name](g, tr)
-
-
-def build_autopilot(loops: list[str], gains: str, tr) -> Autopilot:
-    """The autopilot of a scenario, loops in the given (outer to inner) order."""
-    g = load_gains(gains)
-    missing = [n for n in loops if n not in g and not _anfis_name(n) and n not in (
-        "sideslip_hold", "pitch_attitude_scheduled", "airspeed_hold_scheduled",
-        "airspeed_pitch_hold", "airspeed_hold_schedule_frozen")]
-    if missing:
-        raise ScenarioError(f"{controllers_dir() / (gains + '.json')}: loops: no gains for "
-                            f"{', '.join(missing)}; valid: loops the gain set {gains!r} has: "
-                            f"{', '.join(g)}")
-    built = [_build_loop(n, g, tr) for n in loops]
-    if "heading_hold" in loops:      # heading changes roll in gently (adverse-yaw sideslip)
-        lim = g["heading_hold"].get("roll_rate_limit")
-        for lp in built:
-            if isinstance(lp, RollAttitude) and lim:
-                lp.outer.lo, lp.outer.hi = -lim, lim
-    return Autopilot(built)
-
-
-def check_loop_files(loops: list[str], gains: str) -> None:
-    """Read and validate every file the `loops` will read (the gain set, the gain schedule,
-    trained ANFIS controllers) by building them at a stand-in trim point: InputError before
-    any work, naming the file."""
-    if not loops:
-        return
-    from types import SimpleNamespace
-    stand_in = SimpleNamespace(theta_rad=0.0, phi_rad=0.0, airspeed_mps=15.0,
-                               altitude_m=150.0, state=np.zeros(12), inputs=np.zeros(4))
-    try:
-        build_autopilot(loops, gains, stand_in)
-    except KeyError as e:
-        raise ScenarioError(f"{controllers_dir() / (gains + '.json')}: loops: the gain "
-                            f"{e.args[0]!r} that loops {', '.join(loops)} need is missing; "
-                            f"valid: the gains of jsbcub.schema.GAIN_KEYS") from None
 
 
 def run_scenario(sc: Scenario, out_dir: Path | str | None = None,

@@ -159,33 +159,14 @@ class InitialTable(Strict):
     amplitude: _num(0.0, 10.0, unit="m/s") = 1.0
 
 
-def _loop_names() -> tuple[str, ...]:
-    from .scenario import LOOP_BUILDERS
-    return tuple(LOOP_BUILDERS)
-
-
-LoopName = Annotated[str, Field(max_length=80, description="a loop of "
-                                "jsbcub.scenario.LOOP_BUILDERS or anfis:<name>")]
+LoopName = Annotated[str, Field(max_length=80, description="a loop of the registry "
+                                "jsbcub.loops (LOOP_BUILDERS, or <family>:<name> such as "
+                                "anfis:<name>), checked there by jsbcub.scenario.parse_scenario")]
 
 
 class ControllerTable(Strict):
     gains: Literal["classical", "thesis"] = "classical"
     loops: Annotated[list[LoopName], Field(max_length=32)] = []
-
-    @model_validator(mode="after")
-    def _known_loops(self) -> ControllerTable:
-        known = _loop_names()
-        for i, name in enumerate(self.loops):
-            if name in known:
-                continue
-            if name.startswith("anfis:"):
-                from .anfis.control import SPECS
-                if name[len("anfis:"):] in SPECS:
-                    continue
-            raise ValueError(f"loops[{i}]: unknown loop {name!r}; valid: {', '.join(known)}, "
-                             f"or anfis:<name> (a trained ANFIS controller in "
-                             f"controllers/anfis/)")
-        return self
 
 
 class _Command(Strict):

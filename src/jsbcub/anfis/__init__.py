@@ -31,7 +31,7 @@ from .model import (
 _LAZY = {
     "ANFISController": "control", "ControllerSpec": "control", "Features": "control",
     "SPECS": "control", "available_controllers": "control", "build_anfis_loop": "control",
-    "load_controller": "control", "train_controller": "control",
+    "load_controller": "control", "train_controller": "train", "scenario_dict": "train",
     "trained_controllers": "control",
     "Dataset": "data", "record_dataset": "data",
 }

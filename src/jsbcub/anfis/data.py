@@ -459,7 +459,7 @@ def _feature_params(gains: Mapping[str, Any]) -> dict[str, float]:
     back-calculation gains 1/(Ki Tt) of the pitch PID and the sideslip PI. The roll loop's
     anti-windup acts on its roll-rate command, which the controller does not have, and its
     Ki (0.045) is too small for windup to matter: 0 there."""
-    from ..scenario import LOOP_BUILDERS
+    from ..loops import LOOP_BUILDERS
 
     class _Trim:        # the builders read only these
         theta_rad, airspeed_mps = 0.0, 15.0
@@ -502,8 +502,8 @@ def record_dataset(name: str, seed: int = 1, *, n_flights: int | None = None,
     (module docstring) and return the recorded :class:`Dataset` (not saved)."""
     from ..environment import Environment
     from ..flight import fly
+    from ..loops import build_autopilot, load_gains
     from ..provenance import provenance
-    from ..scenario import build_autopilot, load_gains
     from ..sim import Simulator
     from ..trim import trim
 

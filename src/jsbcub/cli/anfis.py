@@ -118,7 +118,8 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _train(args: argparse.Namespace) -> int:
-    from ..anfis.control import _models_dir, get_spec, train_controller
+    from ..anfis.control import _models_dir, get_spec
+    from ..anfis.train import train_controller
     from ..io import check_out_dir, output_set, write_json
     from ..provenance import provenance, write_provenance
     name = get_spec(args.name).name          # unknown name: the error lists the valid ones
@@ -208,7 +209,8 @@ def substitute_loops(name: str, loops: list[str]) -> list[str]:
 
 def _scenarios(args: argparse.Namespace) -> tuple[Any, Any]:
     """(ANFIS scenario, teacher scenario) as Scenario objects."""
-    from ..anfis.control import get_spec, scenario_dict
+    from ..anfis.control import get_spec
+    from ..anfis.train import scenario_dict
     from ..resources import resolve_scenario
     from ..scenario import MODERATE_W20_MPS, load_scenario, parse_scenario
     if not args.scenario:
