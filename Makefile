@@ -2,7 +2,7 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 
-.PHONY: setup run test lint bench aircraft clean constraints reproduce
+.PHONY: setup run test lint bench aircraft clean constraints reproduce api
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -16,6 +16,7 @@ run: setup
 
 test: setup
 	$(VENV)/bin/ruff check src tests scripts
+	$(VENV)/bin/lint-imports    # the layer contracts of pyproject.toml
 	$(VENV)/bin/python -m pytest
 
 bench: setup
@@ -23,6 +24,10 @@ bench: setup
 
 aircraft: setup
 	$(VENV)/bin/jsbcub build-aircraft --install
+
+# The API reference from the docstrings, HTML in docs/api/ (generated, not committed).
+api: setup
+	$(VENV)/bin/pdoc -o docs/api jsbcub
 
 # Every committed artifact regenerated from this checkout and diffed (exit 1 on a difference).
 reproduce: setup
@@ -39,4 +44,4 @@ constraints:
 	mv "$$tmp/c.txt" constraints.txt
 
 clean:
-	rm -rf out .pytest_cache .ruff_cache
+	rm -rf out .pytest_cache .ruff_cache .import_linter_cache .grimp_cache docs/api

@@ -37,11 +37,12 @@ from jsbcub.autopilot import (
     SideslipHold,
     YawDamper,
 )
-from jsbcub.design import damp_table, gain_for_damping, plot_root_locus, siso
+from jsbcub.design import damp_table, gain_for_damping, siso
 from jsbcub.io import write_json
 from jsbcub.linear_sim import LinearSimulation
 from jsbcub.linearize import linearize
 from jsbcub.metrics import requirement_cost
+from jsbcub.plots import plot_root_locus
 from jsbcub.provenance import provenance
 from jsbcub.schedule import tune_pitch_pid
 from jsbcub.scriptargs import artifact_path, script_parser

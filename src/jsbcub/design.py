@@ -1,5 +1,6 @@
-"""Classical design tools on python-control: root locus with design lines, the rlocfind
-equivalent, the gain for a damping ratio, damp tables, margins.
+"""Classical design tools on python-control: root-locus gains (the rlocfind equivalent),
+the gain for a damping ratio, damp tables, margins (the root-locus figure with design
+lines: :func:`jsbcub.plots.plot_root_locus`).
 
 Conventions: SISO open loops L(s) = C(s) G(s) in negative feedback, 1 + K L(s) = 0 for
 K >= 0 (pass -L to design a loop whose plant gain is negative, e.g. pitch attitude with
@@ -9,15 +10,13 @@ positive elevator pitching nose-down). All frequencies rad/s.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from pathlib import Path
 
 import control as ct
 import numpy as np
 from scipy.optimize import brentq
 
 __all__ = ["closed_loop_poles", "rlocfind", "gain_for_damping", "damp_table", "margins",
-           "plot_root_locus", "siso"]
+           "siso"]
 
 
 def siso(sys: ct.StateSpace, output: str, input_: str) -> ct.TransferFunction:
@@ -91,45 +90,3 @@ def margins(L: ct.LTI) -> dict[str, float]:
     return {"gain_margin_db": float(20 * math.log10(gm)) if gm and np.isfinite(gm)
             else math.inf, "phase_margin_deg": float(pm), "w_gain_crossover": float(wp),
             "w_phase_crossover": float(wg)}
-
-
-def plot_root_locus(L: ct.TransferFunction, path: Path | str, k_design: float | None = None,
-                    zetas: Sequence[float] = (0.3, 0.5, 0.7, 0.9),
-                    wns: Sequence[float] = (1, 2, 5, 10, 20), title: str = "",
-                    xlim: tuple[float, float] | None = None,
-                    ylim: tuple[float, float] | None = None) -> Path:
-    """Root locus with sgrid-style design lines (constant zeta rays, wn circles) and the
-    closed-loop poles of the design gain marked."""
-    from .plots import plt, save_figure
-    ks = np.concatenate([[0.0], np.logspace(-5, 4, 1500)])
-    roots = np.array([np.sort_complex(closed_loop_poles(L, k)) for k in ks])
-    fig, ax = plt.subplots(figsize=(7, 6))
-    for j in range(roots.shape[1]):
-        ax.plot(roots[:, j].real, roots[:, j].imag, "-", lw=1.2)
-    num, den = _numden(L)
-    ax.plot(np.roots(den).real, np.roots(den).imag, "kx", ms=8, label="open-loop poles")
-    if len(num) > 1:
-        ax.plot(np.roots(num).real, np.roots(num).imag, "ko", mfc="none", ms=8,
-                label="zeros")
-    if k_design is not None:
-        p = closed_loop_poles(L, k_design)
-        ax.plot(p.real, p.imag, "rs", ms=7, label=f"K = {k_design:.4g}")
-    r = max(wns) * 1.2
-    for z in zetas:
-        th = math.acos(z)
-        ax.plot([0, -r * math.cos(th)], [0, r * math.sin(th)], "k:", lw=0.7)
-        ax.plot([0, -r * math.cos(th)], [0, -r * math.sin(th)], "k:", lw=0.7)
-        ax.text(-r * math.cos(th), r * math.sin(th), f"z={z}", fontsize=7)
-    for w in wns:
-        a = np.linspace(math.pi / 2, 3 * math.pi / 2, 100)
-        ax.plot(w * np.cos(a), w * np.sin(a), "k:", lw=0.7)
-    ax.axhline(0, color="k", lw=0.5)
-    ax.axvline(0, color="k", lw=0.5)
-    ax.set_xlim(*(xlim or (-r, r * 0.3)))
-    ax.set_ylim(*(ylim or (-r, r)))
-    ax.set_xlabel("real [1/s]")
-    ax.set_ylabel("imag [rad/s]")
-    ax.legend(fontsize=8)
-    ax.set_title(title)
-    ax.grid(True, alpha=0.2)
-    return save_figure(fig, path)

@@ -3,7 +3,8 @@
 Each grid point (airspeed m/s, altitude m) is trimmed, linearized and analysed in a worker
 process holding its own Simulator (FGFDMExec cannot be pickled). A point that does not trim
 is kept with the TrimError's reason. Results are plain dicts, saved as JSON and CSV, in SI
-units; the JSON is what gain scheduling reads later.
+units; the JSON is what gain scheduling reads later. The figure:
+:func:`jsbcub.plots.plot_envelope`.
 """
 
 from __future__ import annotations
@@ -21,13 +22,13 @@ from pathlib import Path
 import numpy as np
 
 from .io import write_text
+from .modes import MODE_NAMES
 
 __all__ = ["DEFAULT_AIRSPEEDS", "DEFAULT_ALTITUDES", "envelope_point", "sweep",
-           "save_envelope", "load_envelope", "MODE_NAMES", "plot_envelope"]
+           "save_envelope", "load_envelope", "MODE_NAMES"]
 
 DEFAULT_AIRSPEEDS = tuple(float(v) for v in np.linspace(12.0, 25.0, 6))
 DEFAULT_ALTITUDES = (0.0, 250.0, 500.0, 750.0, 1000.0)
-MODE_NAMES = ("short_period", "phugoid", "roll", "spiral", "dutch_roll")
 
 _SIM = None
 
@@ -152,38 +153,3 @@ def load_envelope(path: Path | str) -> list[dict]:
     if "points" not in data:
         raise ValueError(f"{p}: not an envelope file (no 'points')")
     return data["points"]
-
-
-def plot_envelope(points: list[dict], path: Path | str) -> Path:
-    """Natural frequency and damping (oscillatory modes) or time constant (roll, spiral)
-    of each mode over airspeed, one line per altitude; failed points marked."""
-    from .plots import plt, save_figure
-    alts = sorted({p["altitude_m"] for p in points})
-    fig, ax = plt.subplots(2, 5, figsize=(18, 6.5), sharex=True)
-    for j, m in enumerate(MODE_NAMES):
-        for h in alts:
-            pts = [p for p in points if p["altitude_m"] == h and p["ok"]]
-            v = [p["airspeed_mps"] for p in pts]
-            if m in ("roll", "spiral"):
-                top = [p["modes"][m]["time_constant_s"] for p in pts]
-                bot = [p["modes"][m]["eigenvalue"][0] for p in pts]
-                labels = ("time constant [s]", "eigenvalue [1/s]")
-            else:
-                top = [p["modes"][m]["wn_radps"] for p in pts]
-                bot = [p["modes"][m]["zeta"] for p in pts]
-                labels = ("wn [rad/s]", "zeta [-]")
-            ax[0, j].plot(v, top, "o-", ms=3, label=f"{h:g} m")
-            ax[1, j].plot(v, bot, "o-", ms=3, label=f"{h:g} m")
-            bad = [p["airspeed_mps"] for p in points if p["altitude_m"] == h and not p["ok"]]
-            for b in bad:
-                ax[0, j].axvline(b, color="r", alpha=0.3)
-        ax[0, j].set_title(m.replace("_", " "))
-        ax[0, j].set_ylabel(labels[0])
-        ax[1, j].set_ylabel(labels[1])
-        ax[1, j].set_xlabel("airspeed [m/s]")
-        for a in ax[:, j]:
-            a.grid(True, alpha=0.3)
-    ax[0, 0].legend(fontsize=7, title="altitude")
-    fig.suptitle("Modes over the envelope (red lines: points that do not trim)")
-    fig.tight_layout()
-    return save_figure(fig, path)

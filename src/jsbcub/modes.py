@@ -29,7 +29,10 @@ import numpy as np
 from .linearize import LinearModel
 
 __all__ = ["Mode", "ModalAnalysis", "analyse_modes", "THESIS_MODES", "THESIS_EFFECTIVENESS",
-           "real_modal_form"]
+           "real_modal_form", "MODE_NAMES"]
+
+#: The five modes :func:`analyse_modes` names, longitudinal then lateral.
+MODE_NAMES = ("short_period", "phugoid", "roll", "spiral", "dutch_roll")
 
 _LON_SCALE = np.array([15.0, 5.0, math.radians(60), math.radians(15)])
 _LAT_SCALE = np.array([5.0, math.radians(90), math.radians(60), math.radians(15)])

@@ -1,12 +1,18 @@
-"""Figures of flights and linear models (matplotlib, Agg backend, PNG files)."""
+"""Figures of flights, linear models and the envelope (matplotlib, Agg backend, PNG files).
+
+The presentation layer: computation modules never import it (a result's ``.plot()`` may,
+inside the method; the import-linter contracts in pyproject.toml list those).
+"""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -14,9 +20,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 from .io import atomic_write  # noqa: E402
 
 if TYPE_CHECKING:
+    import control as ct
+
     from .flight import FlightLog
 
-__all__ = ["plot_flight", "save_figure"]
+__all__ = ["plot_flight", "save_figure", "plot_root_locus", "plot_envelope"]
 
 
 def save_figure(fig: plt.Figure, path: Path | str) -> Path:
@@ -112,5 +120,82 @@ def plot_response_pair(pair, path: Path | str) -> Path:
     for a in ax[-1]:
         a.set_xlabel("time [s]")
     fig.suptitle(pair.name)
+    fig.tight_layout()
+    return save_figure(fig, path)
+
+
+def plot_root_locus(L: ct.TransferFunction, path: Path | str, k_design: float | None = None,
+                    zetas: Sequence[float] = (0.3, 0.5, 0.7, 0.9),
+                    wns: Sequence[float] = (1, 2, 5, 10, 20), title: str = "",
+                    xlim: tuple[float, float] | None = None,
+                    ylim: tuple[float, float] | None = None) -> Path:
+    """Root locus with sgrid-style design lines (constant zeta rays, wn circles) and the
+    closed-loop poles of the design gain marked."""
+    from .design import _numden, closed_loop_poles
+    ks = np.concatenate([[0.0], np.logspace(-5, 4, 1500)])
+    roots = np.array([np.sort_complex(closed_loop_poles(L, k)) for k in ks])
+    fig, ax = plt.subplots(figsize=(7, 6))
+    for j in range(roots.shape[1]):
+        ax.plot(roots[:, j].real, roots[:, j].imag, "-", lw=1.2)
+    num, den = _numden(L)
+    ax.plot(np.roots(den).real, np.roots(den).imag, "kx", ms=8, label="open-loop poles")
+    if len(num) > 1:
+        ax.plot(np.roots(num).real, np.roots(num).imag, "ko", mfc="none", ms=8,
+                label="zeros")
+    if k_design is not None:
+        p = closed_loop_poles(L, k_design)
+        ax.plot(p.real, p.imag, "rs", ms=7, label=f"K = {k_design:.4g}")
+    r = max(wns) * 1.2
+    for z in zetas:
+        th = math.acos(z)
+        ax.plot([0, -r * math.cos(th)], [0, r * math.sin(th)], "k:", lw=0.7)
+        ax.plot([0, -r * math.cos(th)], [0, -r * math.sin(th)], "k:", lw=0.7)
+        ax.text(-r * math.cos(th), r * math.sin(th), f"z={z}", fontsize=7)
+    for w in wns:
+        a = np.linspace(math.pi / 2, 3 * math.pi / 2, 100)
+        ax.plot(w * np.cos(a), w * np.sin(a), "k:", lw=0.7)
+    ax.axhline(0, color="k", lw=0.5)
+    ax.axvline(0, color="k", lw=0.5)
+    ax.set_xlim(*(xlim or (-r, r * 0.3)))
+    ax.set_ylim(*(ylim or (-r, r)))
+    ax.set_xlabel("real [1/s]")
+    ax.set_ylabel("imag [rad/s]")
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    ax.grid(True, alpha=0.2)
+    return save_figure(fig, path)
+
+
+def plot_envelope(points: list[dict], path: Path | str) -> Path:
+    """Natural frequency and damping (oscillatory modes) or time constant (roll, spiral)
+    of each mode over airspeed, one line per altitude; failed points marked."""
+    from .modes import MODE_NAMES
+    alts = sorted({p["altitude_m"] for p in points})
+    fig, ax = plt.subplots(2, 5, figsize=(18, 6.5), sharex=True)
+    for j, m in enumerate(MODE_NAMES):
+        for h in alts:
+            pts = [p for p in points if p["altitude_m"] == h and p["ok"]]
+            v = [p["airspeed_mps"] for p in pts]
+            if m in ("roll", "spiral"):
+                top = [p["modes"][m]["time_constant_s"] for p in pts]
+                bot = [p["modes"][m]["eigenvalue"][0] for p in pts]
+                labels = ("time constant [s]", "eigenvalue [1/s]")
+            else:
+                top = [p["modes"][m]["wn_radps"] for p in pts]
+                bot = [p["modes"][m]["zeta"] for p in pts]
+                labels = ("wn [rad/s]", "zeta [-]")
+            ax[0, j].plot(v, top, "o-", ms=3, label=f"{h:g} m")
+            ax[1, j].plot(v, bot, "o-", ms=3, label=f"{h:g} m")
+            bad = [p["airspeed_mps"] for p in points if p["altitude_m"] == h and not p["ok"]]
+            for b in bad:
+                ax[0, j].axvline(b, color="r", alpha=0.3)
+        ax[0, j].set_title(m.replace("_", " "))
+        ax[0, j].set_ylabel(labels[0])
+        ax[1, j].set_ylabel(labels[1])
+        ax[1, j].set_xlabel("airspeed [m/s]")
+        for a in ax[:, j]:
+            a.grid(True, alpha=0.3)
+    ax[0, 0].legend(fontsize=7, title="altitude")
+    fig.suptitle("Modes over the envelope (red lines: points that do not trim)")
     fig.tight_layout()
     return save_figure(fig, path)

@@ -88,7 +88,8 @@ def validate_modal(out: Path | str, airspeed: float = 15.0, altitude: float = 15
 def validate_envelope(out: Path | str, workers: int = 2, progress: bool = True,
                       provenance: dict[str, Any] | None = None) -> dict:
     """Fig 4.3: trim and modes over 12-25 m/s x 0-1000 m (6 x 5 points)."""
-    from .envelope import plot_envelope, save_envelope, sweep
+    from .envelope import save_envelope, sweep
+    from .plots import plot_envelope
     from .provenance import provenance as make_provenance
     out = Path(out)
     t0 = time.perf_counter()

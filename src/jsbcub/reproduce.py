@@ -102,7 +102,6 @@ def _tuned_costs(out: Path) -> None:
 def _model(out: Path) -> None:
     """Trim, modes and effectiveness at the design point (15 m/s, 150 m), as `jsbcub trim
     --json` and `jsbcub modes --json` print them."""
-    from .cli.model import trim_json
     from .io import write_json
     from .linearize import linearize
     from .modes import analyse_modes
@@ -112,7 +111,7 @@ def _model(out: Path) -> None:
     sim = Simulator()
     tr = trim(sim, airspeed=15.0, altitude=150.0)
     ma = analyse_modes(linearize(sim, tr))
-    write_json(out / "model.json", {"provenance": provenance(), "trim": trim_json(tr),
+    write_json(out / "model.json", {"provenance": provenance(), "trim": tr.summary(),
                                     **ma.to_dict()})
 
 

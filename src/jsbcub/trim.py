@@ -74,6 +74,15 @@ class TrimResult:
         d["inputs"] = self.inputs.tolist()
         return d
 
+    def summary(self) -> dict:
+        """The operating point as reported (``jsbcub trim --json``, model.json): SI, rad."""
+        return {"airspeed_mps": self.airspeed_mps, "altitude_m": self.altitude_m,
+                "alpha_rad": self.alpha_rad, "theta_rad": self.theta_rad,
+                "throttle": self.throttle, "elevator_rad": self.elevator_rad,
+                "aileron_rad": self.aileron_rad, "rudder_rad": self.rudder_rad,
+                "thrust_n": self.thrust_n, "lift_n": self.lift_n, "drag_n": self.drag_n,
+                "rpm": self.rpm, "residuals": dict(self.residuals)}
+
 
 def _theta_from_gamma(alpha: float, beta: float, phi: float, gamma: float) -> float:
     """Rate-of-climb constraint: theta such that the flight-path angle is gamma."""

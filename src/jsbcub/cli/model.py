@@ -39,12 +39,8 @@ def _trimmed(args: argparse.Namespace):
 
 
 def trim_json(tr) -> dict:
-    """The `trim --json` object."""
-    return {"airspeed_mps": tr.airspeed_mps, "altitude_m": tr.altitude_m,
-            "alpha_rad": tr.alpha_rad, "theta_rad": tr.theta_rad, "throttle": tr.throttle,
-            "elevator_rad": tr.elevator_rad, "aileron_rad": tr.aileron_rad,
-            "rudder_rad": tr.rudder_rad, "thrust_n": tr.thrust_n, "lift_n": tr.lift_n,
-            "drag_n": tr.drag_n, "rpm": tr.rpm, "residuals": dict(tr.residuals)}
+    """The `trim --json` object (:meth:`jsbcub.trim.TrimResult.summary`)."""
+    return tr.summary()
 
 
 def trim_table(tr) -> str:

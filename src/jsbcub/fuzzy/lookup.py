@@ -3,13 +3,15 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .mamdani import _CHUNK, FuzzyGains, FuzzyPIDRules
-from .sets import FloatArray
+from .sets import _CHUNK, FloatArray, FuzzyGains
+
+if TYPE_CHECKING:
+    from .mamdani import FuzzyPIDRules
 
 __all__ = ["LookupSurface"]
 

@@ -8,14 +8,20 @@ import copy
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal, NamedTuple
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..resources import controllers_dir
 from .rulebase import OUTPUTS, parse_rule_base, read_json
-from .sets import MATLAB_OUTPUT_SAMPLES, FloatArray, FuzzyVariable
+from .sets import (  # FuzzyGains, _CHUNK: there for the lookup surface too
+    _CHUNK,
+    MATLAB_OUTPUT_SAMPLES,
+    FloatArray,
+    FuzzyGains,
+    FuzzyVariable,
+)
 
 if TYPE_CHECKING:
     from .lookup import LookupSurface
@@ -23,18 +29,9 @@ if TYPE_CHECKING:
 __all__ = ["CONVENTIONS", "Convention", "FuzzyGains", "FuzzyPIDRules"]
 
 CONVENTIONS = ("skfuzzy", "matlab")
-_CHUNK = 4096         # samples per block, to bound the memory of huge batches
 _TINY = float(np.nextafter(0.0, 1.0))
 
 Convention = Literal["skfuzzy", "matlab"]
-
-
-class FuzzyGains(NamedTuple):
-    """The three FIS outputs: floats for scalar inputs, arrays of the broadcast shape otherwise."""
-
-    kp: Any
-    ki: Any
-    kd: Any
 
 
 @dataclass(frozen=True)

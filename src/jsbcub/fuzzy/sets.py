@@ -10,16 +10,26 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["MF_SHAPES", "MATLAB_OUTPUT_SAMPLES", "FuzzySet", "FuzzyVariable"]
+__all__ = ["MF_SHAPES", "MATLAB_OUTPUT_SAMPLES", "FuzzySet", "FuzzyVariable", "FuzzyGains"]
 
 MATLAB_OUTPUT_SAMPLES = 101          # evalfis's default NumSamplePoints
 MF_SHAPES = {"trimf": 3, "zmf": 2, "smf": 2}   # shape -> number of parameters
 
 FloatArray = NDArray[np.float64]
+_CHUNK = 4096         # samples per block, to bound the memory of huge batches
+
+
+class FuzzyGains(NamedTuple):
+    """The three FIS outputs: floats for scalar inputs, arrays of the broadcast shape otherwise."""
+
+    kp: Any
+    ki: Any
+    kd: Any
 
 
 @dataclass(frozen=True)

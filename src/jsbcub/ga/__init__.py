@@ -20,7 +20,9 @@ Modules: :mod:`.operators` (GAOT operators), :mod:`.costs` (ITAE, IAE, ISE, MSE+
 fitness transforms), :mod:`.evaluators` (backends), :mod:`.config` (GAConfig, operator
 specs, bounds), :mod:`.engine` (the loop), :mod:`.checkpoint` (the checkpoint file),
 :mod:`.versus_de` (vs differential evolution), :mod:`.surrogate` (cheap test
-objectives), :mod:`.plots` (convergence figures).
+objectives); :mod:`.plots` (convergence figures) is the presentation layer,
+imported on its own (``from jsbcub.ga.plots import plot_history``), so that the GA
+does not import matplotlib.
 """
 
 from .costs import (
@@ -72,7 +74,6 @@ from .operators import (
     ranks,
     unif_mutation,
 )
-from .plots import plot_comparison, plot_history
 from .surrogate import PaddedObjective, PIDSurrogate, ShiftedSphere
 from .versus_de import Comparison, compare_with_de
 
@@ -120,8 +121,6 @@ __all__ = [
     "norm_geom_probabilities",
     "norm_geom_select",
     "overshoot",
-    "plot_comparison",
-    "plot_history",
     "ranks",
     "resume",
     "unif_mutation",
