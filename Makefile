@@ -27,7 +27,7 @@ aircraft: setup
 
 # The API reference from the docstrings, HTML in docs/api/ (generated, not committed).
 api: setup
-	$(VENV)/bin/pdoc -o docs/api jsbcub
+	$(PY) scripts/api_reference.py --out docs/api    # pdoc over jsbcub and its public modules
 
 # Every committed artifact regenerated from this checkout and diffed (exit 1 on a difference).
 reproduce: setup

@@ -52,5 +52,7 @@ __all__ = [
 def __getattr__(name: str):
     if name in _LAZY:
         import importlib
-        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value      # resolved once (and then visible to pdoc)
+        return value
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -7,7 +7,7 @@ Every controller is a small object with
 
 saturating its output and, where it integrates, protected against wind-up. Loops and
 autopilots (:mod:`jsbcub.autopilot`) compose them. Adding a controller touches one new
-module and the registry of :mod:`jsbcub.autopilot`.
+module and one line of the loop registry, :mod:`jsbcub.loops`.
 """
 
 from .base import Controller, Gain
