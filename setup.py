@@ -11,7 +11,7 @@ from setuptools import find_namespace_packages, find_packages, setup
 
 DATA = {"aircraft": "aircraft", "controllers": "controllers", "scenarios": "scripts/scenarios"}
 # every kind of file the data folders hold (the install test fails on a new kind)
-PATTERNS = [f"*.{ext}" for ext in ("xml", "toml", "json", "npz", "md", "csv")]
+PATTERNS = [f"*.{ext}" for ext in ("xml", "toml", "json", "npz", "md", "csv", "png")]
 
 # each data folder and each of its sub-folders is a (data-only) package: setuptools then
 # ships their files without warnings about undeclared packages
