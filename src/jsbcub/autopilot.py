@@ -58,9 +58,10 @@ class Measurement:
 
     @classmethod
     def from_sim(cls, x: Sequence[float], air: Mapping[str, float]) -> Measurement:
-        return cls(u=x[3], v=x[4], w=x[5], phi=x[6], theta=x[7], psi=x[8], p=x[9], q=x[10],
-                   r=x[11], h=-x[2], airspeed=air["airspeed_mps"], alpha=air["alpha_rad"],
-                   beta=air["beta_rad"])
+        # positional, in field order (u v w phi theta psi p q r h airspeed alpha beta):
+        # once per step of every flight, 0.5 us cheaper than keywords
+        return cls(x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11], -x[2],
+                   air["airspeed_mps"], air["alpha_rad"], air["beta_rad"])
 
 
 class Loop:

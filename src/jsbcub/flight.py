@@ -9,13 +9,16 @@ unit in every column name (``t_s``, ``theta_rad``, ``q_radps``, ``cmd_elevator_d
 
 A flight is driven by at most one of: `command(t, x)` (open loop, pilot commands added to
 the trim) or an autopilot with `references(t)`; an environment (:mod:`jsbcub.environment`)
-is applied before every step.
+is applied before every step. :func:`fly` is one configuration of the flight kernel
+(:func:`jsbcub.kernel.run_flight`); :class:`FlightRecorder` is the kernel's logger of a
+:class:`FlightLog`.
 """
 
 from __future__ import annotations
 
 import csv
 import math
+import numbers
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,8 +40,8 @@ from .state import (  # AIR_NAMES, WIND_NAMES: here for the log's readers
 MAX_DURATION_S = 3600.0
 """Longest flight :func:`fly` flies (its log is allocated before the first step)."""
 
-__all__ = ["FlightLog", "fly", "AIR_NAMES", "WIND_NAMES", "REF_UNITS", "TIME_COLUMN",
-           "CMD_COLUMNS", "POS_COLUMNS", "ref_column"]
+__all__ = ["FlightLog", "FlightRecorder", "fly", "AIR_NAMES", "WIND_NAMES", "REF_UNITS",
+           "TIME_COLUMN", "CMD_COLUMNS", "POS_COLUMNS", "ref_column"]
 
 TIME_COLUMN = "t_s"
 #: Pilot commands: increments from the trim (the FCS adds the trim offsets).
@@ -122,11 +125,67 @@ class FlightLog:
         return plot_flight(self, path, title)
 
 
+class FlightRecorder:
+    """The :mod:`jsbcub.kernel` logger of a :class:`FlightLog`: every column, a row every
+    `every` steps (row 0 the initial state), time from the simulator's clock. The logged
+    references are the loop set's ``last_refs`` (with the inner loops' own); in open loop
+    with references, those at t = 0."""
+
+    phase = "after"
+
+    def __init__(self, every: int = 1) -> None:
+        if isinstance(every, bool) or not isinstance(every, numbers.Integral) or every < 1:
+            raise ValueError(f"log_every = {every!r}; valid: an integer >= 1")
+        self.every = int(every)
+
+    def start(self, flight: Any) -> Callable[[int, np.ndarray, Any], None]:
+        sim, loops, references = flight.plant, flight.loops, flight.references
+        rows = flight.steps // self.every + 1
+        self.t0 = sim.time_s
+        self.t = t = np.empty(rows)
+        self.xs = xs = np.empty((rows, 12))
+        self.cm = cm = np.empty((rows, 4))
+        self.sf = sf = np.empty((rows, 4))
+        self.air = air = np.empty((rows, len(AIR_NAMES)))
+        self.wind = wind = np.empty((rows, len(WIND_NAMES)))
+        self.refs_log = refs_log = {}
+        refs0 = dict(references(0.0)) if references is not None else None
+
+        def record(i: int, x: np.ndarray, refs: Any = None) -> None:
+            refs = loops.last_refs if loops is not None and i > 0 else refs0
+            t[i] = sim.time_s
+            xs[i] = x
+            cm[i] = sim.inputs()
+            sf[i] = sim.surfaces()
+            ad = sim.air_data()
+            air[i] = (ad["airspeed_mps"], ad["alpha_rad"], ad["beta_rad"], ad["altitude_m"],
+                      sim.rpm, sim["propulsion/engine/thrust-lbs"] * 4.4482216152605)
+            wind[i, :3] = sim.wind_ned()
+            wind[i, 3:] = sim.gust_rates()
+            if refs:
+                for k, v in refs.items():
+                    refs_log.setdefault(k, [math.nan] * i).append(float(v))
+                for lst in refs_log.values():
+                    if len(lst) < i + 1:
+                        lst.append(math.nan)
+        record(0, flight.x0)
+        return record
+
+    def finish(self, rows: int) -> FlightLog:
+        k = rows
+        return FlightLog(time_s=self.t[:k] - self.t0, states=self.xs[:k],
+                         commands=self.cm[:k], surfaces=self.sf[:k], air=self.air[:k],
+                         wind=self.wind[:k],
+                         references={kk: np.asarray(v[:k]) for kk, v in
+                                     self.refs_log.items()})
+
+
 def fly(sim: Simulator, duration_s: float,
         command: Callable[[float, np.ndarray], Sequence[float]] | None = None,
         log_every: int = 1, environment: Any = None, autopilot: Any = None,
         references: Callable[[float], Mapping[str, float]] | None = None) -> FlightLog:
-    """Integrate `sim` for `duration_s` from its current state.
+    """Integrate `sim` for `duration_s` from its current state (one
+    :func:`jsbcub.kernel.run_flight` with a :class:`FlightRecorder`).
 
     command(t, x): pilot commands [throttle, elevator, aileron, rudder] added to the trim
     (default: hands off). autopilot + references(t): closed loop instead, the autopilot's
@@ -141,59 +200,7 @@ def fly(sim: Simulator, duration_s: float,
             and 0 <= duration_s <= MAX_DURATION_S):      # the log is allocated up front
         from .errors import InputError
         raise InputError(f"duration_s = {duration_s!r}; valid: 0..{MAX_DURATION_S:g} s")
-    from .autopilot import Measurement
-    n = int(round(duration_s / sim.dt))
-    rows = n // log_every + 1
-    t = np.empty(rows)
-    xs = np.empty((rows, 12))
-    cm = np.empty((rows, 4))
-    sf = np.empty((rows, 4))
-    air = np.empty((rows, len(AIR_NAMES)))
-    wind = np.empty((rows, len(WIND_NAMES)))
-    refs_log: dict[str, list[float]] = {}
-
-    def record(i: int, x: np.ndarray, refs: Mapping[str, float] | None) -> None:
-        t[i] = sim.time_s
-        xs[i] = x
-        cm[i] = sim.inputs()
-        sf[i] = sim.surfaces()
-        ad = sim.air_data()
-        air[i] = (ad["airspeed_mps"], ad["alpha_rad"], ad["beta_rad"], ad["altitude_m"],
-                  sim.rpm, sim["propulsion/engine/thrust-lbs"] * 4.4482216152605)
-        wind[i, :3] = sim.wind_ned()
-        wind[i, 3:] = sim.gust_rates()
-        if refs:
-            for k, v in refs.items():
-                refs_log.setdefault(k, [math.nan] * i).append(float(v))
-            for lst in refs_log.values():
-                if len(lst) < i + 1:
-                    lst.append(math.nan)
-
-    dt = sim.dt
-    if environment is not None:
-        environment.reset(sim)
-    if autopilot is not None:
-        autopilot.reset()
-    x = sim.state()
-    t0 = sim.time_s
-    refs = dict(references(0.0)) if references is not None else None
-    record(0, x, refs)
-    k = 1
-    for i in range(1, n + 1):
-        tk = (i - 1) * dt
-        if environment is not None:
-            environment.apply(sim, tk)
-        if autopilot is not None:
-            refs = dict(references(tk))
-            m = Measurement.from_sim(x, sim.air_data())
-            sim.set_inputs(autopilot.update(m, refs, dt))
-            refs = autopilot.last_refs        # with the inner loops' references
-        elif command is not None:
-            sim.set_inputs(command(tk, x))
-        x = sim.step()
-        if i % log_every == 0:
-            record(k, x, refs)
-            k += 1
-    return FlightLog(time_s=t[:k] - t0, states=xs[:k], commands=cm[:k], surfaces=sf[:k],
-                     air=air[:k], wind=wind[:k],
-                     references={kk: np.asarray(v[:k]) for kk, v in refs_log.items()})
+    from .kernel import run_flight
+    return run_flight(sim, int(round(duration_s / sim.dt)), loops=autopilot,
+                      references=references, inputs=command, environment=environment,
+                      logger=FlightRecorder(log_every)).log

@@ -5,23 +5,32 @@ hold) at the control step. The surfaces pass through the servo 10/(s + 10) (thes
 and their travel limits; the throttle acts quasi-steadily like in the linearization, or
 through a first-order engine lag when `engine_tau_s` is given. Measurements are formed from
 the full state trim + dx with the nonlinear output map (airspeed, alpha, beta), so an
-:class:`~jsbcub.autopilot.Autopilot` runs unchanged on this model and on JSBSim.
-This is the design model of the classical loops and the fast first stage of GA tuning.
+:class:`~jsbcub.autopilot.Autopilot` runs unchanged on this model and on JSBSim: both are
+plants of the same flight kernel (:func:`jsbcub.kernel.run_flight`), which calls the
+autopilot in the same way on either. This is the design model of the classical loops and
+the fast first stage of GA tuning.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from scipy.linalg import expm
 
 from .autopilot import Autopilot, Measurement
+from .errors import DivergenceError
 from .linearize import LinearModel
 from .trim import SURFACE_LIMITS, TrimResult
 
-__all__ = ["LinearSimulation", "LinearLog"]
+__all__ = ["LinearSimulation", "LinearLog", "LinearSimulationDiverged"]
+
+
+class LinearSimulationDiverged(DivergenceError, FloatingPointError):  # noqa: N818 (an event)
+    """The linear model's state became non-finite (a DivergenceError with the time and the
+    states; a FloatingPointError, as it was before the kernel)."""
 
 
 class LinearLog:
@@ -46,7 +55,8 @@ class LinearLog:
 
 
 class LinearSimulation:
-    """The linear plant + servos, stepped at `dt`."""
+    """The linear plant + servos, stepped at `dt`: a plant of the flight kernel
+    (``state``, ``measure``, ``set_inputs``, ``step``)."""
 
     def __init__(self, lin: LinearModel, tr: TrimResult, dt: float = 0.01,
                  servo_bandwidth: float = 10.0, engine_tau_s: float | None = None) -> None:
@@ -81,46 +91,86 @@ class LinearSimulation:
         self.reset()
 
     def reset(self, dx0: np.ndarray | None = None) -> None:
+        """Back to the trim (plus the deviation `dx0`), inputs zero, time zero."""
         self.z = np.zeros(self.na)
         if dx0 is not None:
             self.z[:self.n] = dx0
+        self.du = np.zeros(self.Bd.shape[1])
+        self.k = 0
 
-    def _measure(self) -> tuple[np.ndarray, Measurement, tuple[float, float, float, float]]:
-        x = self.x0 + self.z[:self.n]
+    def state(self) -> np.ndarray:
+        """The full state, trim + deviation."""
+        return self.x0 + self.z[:self.n]
+
+    def measure(self, x: np.ndarray) -> Measurement:
+        """What the autopilot sees at full state `x`: the nonlinear output map (airspeed,
+        alpha, beta); the air data ``(V, alpha, beta, h)`` stay in :attr:`air`."""
         u, v, w = x[3], x[4], x[5]
         V = math.sqrt(u * u + v * v + w * w)
-        air = (V, math.atan2(w, u), math.asin(v / V), -x[2])
-        m = Measurement(u=u, v=v, w=w, phi=x[6], theta=x[7], psi=x[8], p=x[9], q=x[10],
-                        r=x[11], h=-x[2], airspeed=V, alpha=air[1], beta=air[2])
-        return x, m, air
+        self.air = air = (V, math.atan2(w, u), math.asin(v / V), -x[2])
+        return Measurement(u=u, v=v, w=w, phi=x[6], theta=x[7], psi=x[8], p=x[9], q=x[10],
+                           r=x[11], h=-x[2], airspeed=V, alpha=air[1], beta=air[2])
+
+    def set_inputs(self, cmd: Sequence[float]) -> None:
+        """The autopilot's deltas [throttle, elevator, aileron, rudder], saturated at the
+        actuator travel (deviation from trim; throttle 0..1 absolute)."""
+        du = np.array(cmd, dtype=float)
+        u0, lim = self.u0, self.lim
+        du[1:] = np.clip(u0[1:] + du[1:], -lim, lim) - u0[1:]
+        du[0] = min(max(u0[0] + du[0], 0.0), 1.0) - u0[0]
+        self.du = du
+
+    def step(self) -> np.ndarray:
+        """Advance one step of dt with the inputs set; the new full state. Raises
+        LinearSimulationDiverged at a non-finite state."""
+        self.z = self.Ad @ self.z + self.Bd @ self.du
+        if not np.all(np.isfinite(self.z)):
+            from .state import STATE_NAMES
+            t = self.k * self.dt
+            bad = tuple(n for n, v in zip(STATE_NAMES, self.z[:self.n], strict=True)
+                        if not math.isfinite(v)) or ("servo",)
+            raise LinearSimulationDiverged(f"linear simulation diverged at t = {t:.3f} s",
+                                           t, bad)
+        self.k += 1
+        return self.x0 + self.z[:self.n]
 
     def fly(self, autopilot: Autopilot, references: Callable[[float], Mapping[str, float]],
             duration_s: float, dx0: np.ndarray | None = None) -> LinearLog:
-        """Closed-loop flight of the linear model for duration_s."""
+        """Closed-loop flight of the linear model for duration_s (the flight kernel with
+        a :class:`_LinearRecorder`)."""
+        from .kernel import run_flight
         self.reset(dx0)
-        autopilot.reset()
         steps = int(round(duration_s / self.dt))
-        T = np.empty(steps + 1)
-        X = np.empty((steps + 1, self.n))
-        U = np.empty((steps + 1, 4))
-        AIR = np.empty((steps + 1, 4))
-        refs_log: dict[str, list[float]] = {}
-        Ad, Bd, dt, u0, lim = self.Ad, self.Bd, self.dt, self.u0, self.lim
-        for i in range(steps + 1):
-            t = i * dt
-            x, m, air = self._measure()
-            refs = dict(references(t))
-            cmd = autopilot.update(m, refs, dt)
-            du = np.array(cmd, dtype=float)
-            # surface commands saturate at the actuator travel (deviation from trim)
-            du[1:] = np.clip(u0[1:] + du[1:], -lim, lim) - u0[1:]
-            du[0] = min(max(u0[0] + du[0], 0.0), 1.0) - u0[0]
-            T[i], X[i], AIR[i] = t, x, air
-            U[i, 1:] = u0[1:] + self.z[self.n:self.n + 3]
-            U[i, 0] = u0[0] + du[0]
+        # rows 0..steps, each before its step: one step more than rows after the first
+        return run_flight(self, steps + 1, loops=autopilot, references=references,
+                          logger=_LinearRecorder()).log
+
+
+class _LinearRecorder:
+    """The kernel logger of a linear flight: before every step, time, full state,
+    surface positions (the throttle as commanded), air data, and the references."""
+
+    phase = "before"
+    every = 1
+
+    def start(self, flight: Any) -> Callable[[int, np.ndarray, Any], None]:
+        ls: LinearSimulation = flight.plant
+        rows = flight.steps
+        self.T = T = np.empty(rows)
+        self.X = X = np.empty((rows, ls.n))
+        self.U = U = np.empty((rows, 4))
+        self.AIR = AIR = np.empty((rows, 4))
+        self.refs_log = refs_log = {}
+        dt, n, u0 = ls.dt, ls.n, ls.u0
+
+        def record(i: int, x: np.ndarray, refs: Mapping[str, float]) -> None:
+            T[i], X[i], AIR[i] = i * dt, x, ls.air
+            U[i, 1:] = u0[1:] + ls.z[n:n + 3]
+            U[i, 0] = u0[0] + ls.du[0]
             for k, v in refs.items():
                 refs_log.setdefault(k, []).append(float(v))
-            self.z = Ad @ self.z + Bd @ du
-            if not np.all(np.isfinite(self.z)):
-                raise FloatingPointError(f"linear simulation diverged at t = {t:.3f} s")
-        return LinearLog(T, X, U, AIR, {k: np.asarray(v) for k, v in refs_log.items()})
+        return record
+
+    def finish(self, rows: int) -> LinearLog:
+        return LinearLog(self.T[:rows], self.X[:rows], self.U[:rows], self.AIR[:rows],
+                         {k: np.asarray(v[:rows]) for k, v in self.refs_log.items()})

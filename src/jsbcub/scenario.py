@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError, ScenarioError
+from .kernel import MODERATE_W20_MPS  # noqa: F401 (re-exported for earlier importers)
 from .loops import (  # the loop registry; re-exported for earlier importers
     CONTROLLERS_DIR,
     LOOP_BUILDERS,  # noqa: F401
@@ -42,7 +43,6 @@ __all__ = ["Scenario", "ScenarioError", "load_scenario", "Command", "build_autop
            "load_gains", "CONTROLLERS_DIR", "SIGNALS", "run_scenario"]
 
 AIRSPEED_STEP_WINDOW_S = 30.0
-MODERATE_W20_MPS = 30 * 0.514444    # MIL-F-8785C low-altitude "moderate": W20 = 30 kt
 SIGNALS = ("theta", "altitude", "airspeed", "heading", "phi", "beta", "gamma")
 # smallest change between the start and the final reference that counts as a step (SI)
 MIN_STEP = {"theta": 1e-3, "altitude": 0.5, "airspeed": 0.1, "heading": 1e-3, "phi": 1e-3,
@@ -157,10 +157,11 @@ def run_scenario(sc: Scenario, out_dir: Path | str | None = None,
     from the command line) and writes nothing; "report" -- returns the metrics dict with
     ``diverged`` true and its ``error`` (and writes metrics.json), for surveys that fly
     many cases."""
-    from .flight import fly
+    from .flight import FlightRecorder
     from .io import output_set, write_json
+    from .kernel import STOP, Divergence, offset_references, run_flight, start_at, turbulence_config
     from .metrics import step_metrics, tracking_metrics
-    from .sim import SimulationDiverged, Simulator
+    from .sim import Simulator
     from .trim import trim
     if on_divergence not in ("raise", "report"):
         raise ValueError(f"on_divergence = {on_divergence!r}; valid: 'raise', 'report'")
@@ -185,26 +186,19 @@ def run_scenario(sc: Scenario, out_dir: Path | str | None = None,
         for s, (mag, deg) in ma["dutch_roll"].eigenvector.items():
             idx = {"v": 4, "p": 9, "r": 11, "phi": 6}[s]
             x[idx] += amp * mag * math.cos(math.radians(deg))
-    sim.set_state(x, tr.inputs)
-    sim.set_trims(tr.inputs)
-    sim.set_inputs((0.0, 0.0, 0.0, 0.0))
-    sim.start_flight()
+    start_at(sim, x, tr.inputs)
     ap = build_autopilot(sc.loops, sc.gains, tr) if sc.loops else None
+    # every loop finds its reference, trim by default; commands add to it
     base = {"theta": tr.theta_rad, "altitude": sc.altitude_m, "airspeed": sc.airspeed_mps,
             "heading": 0.0, "phi": 0.0, "beta": 0.0, "gamma": 0.0}
-    def refs(t: float) -> dict[str, float]:
-        r = dict(base)                 # every loop finds its reference, trim by default
-        for c in sc.commands:
-            r[c.signal] = r.get(c.signal, base[c.signal]) + c(t)
-        return r
+    refs = offset_references(base, [(c.signal, c) for c in sc.commands])
 
     env = None
     env_cfg = dict(sc.environment)
     turb_seed = None
     if turbulence is not False:      # MIL-F-8785C moderate: wind at 20 ft of 30 kt
         turb_seed = sc.seed if turbulence is True else int(turbulence)
-        env_cfg.setdefault("turbulence", {"model": "dryden", "w20_mps": MODERATE_W20_MPS,
-                                          "seed": turb_seed})
+        env_cfg.setdefault("turbulence", turbulence_config(turb_seed))
     if env_cfg:
         from .environment import Environment
         env = Environment.from_dict(env_cfg)
@@ -228,19 +222,18 @@ def run_scenario(sc: Scenario, out_dir: Path | str | None = None,
                 log.plot(stage / "flight.png", sc.name)
             write_json(stage / "metrics.json", result | {"provenance": prov})
             write_provenance(stage, prov)
-    try:
-        log = fly(sim, sc.duration_s, log_every=2, environment=env,
-                  autopilot=ap, references=refs if ap else None)
-    except SimulationDiverged as e:
-        if on_divergence != "report":
-            from .errors import DivergenceError
-            where = sc.source if sc.source and not sc.source.startswith("<") else \
-                f"scenario {sc.name}"
-            raise DivergenceError(f"{where}: {e}; the scenario is valid but its flight is "
-                                  f"not (exit code 3)", e.time_s, e.states) from None
-        result.update(diverged=True, error=str(e))
+    where = sc.source if sc.source and not sc.source.startswith("<") else \
+        f"scenario {sc.name}"
+    flown = run_flight(sim, int(round(sc.duration_s / sim.dt)), loops=ap,
+                       references=refs if ap else None, environment=env,
+                       logger=FlightRecorder(2), divergence=STOP if on_divergence == "report"
+                       else Divergence(where=where, hint="the scenario is valid but its "
+                                       "flight is not (exit code 3)"))
+    if flown.diverged:
+        result.update(diverged=True, error=str(flown.error))
         write()
         return result
+    log = flown.log
     sig_of = {"theta": "theta_rad", "altitude": "altitude_m", "airspeed": "airspeed_mps",
               "heading": "psi_rad", "phi": "phi_rad", "beta": "beta_rad", "gamma": None}
     t = log.time_s

@@ -188,7 +188,7 @@ def axis_autopilot(axis: Axis, loop: Loop, tr: Any,
     the loop under test. A loop under test that drives more surfaces than the axis's
     (``loop.spec.channels``, e.g. an ANFIS lateral controller on aileron and rudder)
     replaces the support loops on them."""
-    from .scenario import LOOP_BUILDERS, load_gains
+    from .loops import LOOP_BUILDERS, load_gains
     g = load_gains(gains) if isinstance(gains, str) else gains
     spec = getattr(loop, "spec", None)
     owned = set(getattr(spec, "channels", ()) or ()) | {axis.channel}
@@ -220,7 +220,7 @@ class AxisFlight:
 
     def __init__(self, airspeed: float = 15.0, altitude: float = 150.0,
                  gains: str = "classical") -> None:
-        from .scenario import load_gains
+        from .loops import load_gains
         from .sim import Simulator
         from .trim import trim
         self.sim = Simulator()
@@ -234,7 +234,9 @@ class AxisFlight:
         """Fly `profile` ("step" or "doublet") with the controller `spec` (or a ready
         Loop) on `axis`. Returns t, reference and signal arrays (absolute, rad) and
         `diverged` (the flight stops at the first non-finite state; arrays up to there)."""
-        from .sim import SimulationDiverged, Simulator
+        from .kernel import STOP, SignalLog, offset_references, run_flight, start_at
+        from .kernel import turbulence_environment as turbulence
+        from .sim import Simulator
         if profile not in PROFILES:
             raise ValueError(f"unknown test profile {profile!r}; valid: {', '.join(PROFILES)}")
         ref_fn, dur = PROFILES[profile]
@@ -244,47 +246,17 @@ class AxisFlight:
         sim, tr = Simulator(), self.trim
         loop = AxisLoop(axis, spec.build(axis)) if isinstance(spec, ControllerSpec) else spec
         ap = axis_autopilot(axis, loop, tr, self._gains)
-        sim.set_state(tr.state, tr.inputs)
-        sim.set_trims(tr.inputs)
-        sim.set_inputs((0.0, 0.0, 0.0, 0.0))
-        sim.start_flight()
-        env = None
-        if turbulence_seed is not None:
-            from .environment import Environment
-            from .scenario import MODERATE_W20_MPS
-            env = Environment.from_dict({"turbulence": {
-                "model": "dryden", "w20_mps": MODERATE_W20_MPS, "seed": int(turbulence_seed)}})
-            env.reset(sim)
-        ap.reset()
-        dt = sim.dt
-        n = int(round(dur / dt))
+        start_at(sim, tr.state, tr.inputs)
         base = {"theta": tr.theta_rad, "phi": tr.phi_rad, "psi": float(tr.state[8]),
                 "airspeed": tr.airspeed_mps, "altitude": tr.altitude_m, "heading":
                 float(tr.state[8]), "beta": 0.0}
-        sig, idx = axis.signal, axis.index
-        t = np.empty(n + 1)
-        r = np.empty(n + 1)
-        y = np.empty(n + 1)
-        x = sim.state()
-        t[0], r[0], y[0] = 0.0, base[sig], x[idx]
-        diverged = False
-        k = n
-        try:
-            for i in range(1, n + 1):
-                tk = (i - 1) * dt
-                if env is not None:
-                    env.apply(sim, tk)
-                refs = dict(base)
-                refs[sig] = base[sig] + ref_fn(tk)
-                m = Measurement.from_sim(x, sim.air_data())
-                sim.set_inputs(ap.update(m, refs, dt))
-                x = sim.step()
-                t[i], r[i], y[i] = i * dt, refs[sig], x[idx]
-        except SimulationDiverged:
-            diverged = True
-            k = i - 1
-        return {"t": t[:k + 1], "reference": r[:k + 1], "signal": y[:k + 1],
-                "diverged": diverged, "base": base[sig]}
+        sig = axis.signal
+        res = run_flight(sim, int(round(dur / sim.dt)), loops=ap,
+                         references=offset_references(base, ((sig, ref_fn),)),
+                         environment=None if turbulence_seed is None else turbulence(
+                             turbulence_seed),
+                         logger=SignalLog(axis.index, sig, base[sig]), divergence=STOP)
+        return {**res.log, "diverged": res.diverged, "base": base[sig]}
 
 
 _FLIGHTS: dict[tuple, AxisFlight] = {}
@@ -400,7 +372,7 @@ def classic_spec(axis: Axis) -> ControllerSpec:
     """Our classic PID for the axis (thesis sign): pitch from controllers/classical.json
     (scripts/design_classical.py), roll and yaw from controllers/axis_classic.json
     (scripts/design_axis_pid.py)."""
-    from .scenario import load_gains
+    from .loops import load_gains
     if axis.name == "pitch":
         g = load_gains("classical")["pitch_attitude_pid"]
         src = "controllers/classical.json pitch_attitude_pid (signs flipped to thesis sign)"

@@ -13,6 +13,7 @@ Thesis sec. 4.3 (Figs 4.11-4.35) and Appendix B. Conventions:
 * beta: nonlinear from JSBSim's air data; linear beta = v / V0 (small-angle).
 * Impulse responses are free responses from the initial condition x0 = B e (an impulse in
   that input), flown the same way through JSBSim from trim + eps B e and scaled by 1/eps.
+Every nonlinear flight here is :func:`jsbcub.flight.fly` (the flight kernel, open loop).
 All SI units and radians.
 """
 
@@ -26,6 +27,7 @@ import control as ct
 import numpy as np
 
 from .flight import FlightLog, fly
+from .kernel import start_at
 from .linearize import LinearModel
 from .modes import ModalAnalysis
 from .sim import Simulator
@@ -62,10 +64,7 @@ def nrmse(nonlinear: np.ndarray, linear: np.ndarray) -> float:
 
 def restore_trim(sim: Simulator, tr: TrimResult) -> None:
     """Put `sim` back at the trim point, commands zero and trims in the FCS trim channels."""
-    sim.set_state(tr.state, tr.inputs)
-    sim.set_trims(tr.inputs)
-    sim.set_inputs((0.0, 0.0, 0.0, 0.0))
-    sim.start_flight()
+    start_at(sim, tr.state, tr.inputs)
 
 
 def _deviation(log: FlightLog, tr: TrimResult, name: str) -> np.ndarray:
@@ -160,10 +159,7 @@ def _free_pair(sim: Simulator, tr: TrimResult, lin: LinearModel, sub: str,
             x[state_index("z_D")] -= v
         else:
             x[state_index(lab)] += v
-    sim.set_state(x, tr.inputs)
-    sim.set_trims(tr.inputs)
-    sim.set_inputs((0.0, 0.0, 0.0, 0.0))
-    sim.start_flight()
+    start_at(sim, x, tr.inputs)
     log = fly(sim, duration_s, log_every=log_every)
     t = log.time_s
     resp = ct.initial_response(sys, T=t, X0=x0_sub)

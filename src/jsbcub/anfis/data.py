@@ -386,20 +386,20 @@ def _unsaturated(lp: Loop, m: Measurement, delta: float) -> float:
 
 
 class _Recorder:
-    """The teacher autopilot with the controller's input layer run beside it; logs the
-    inputs and the replaced loops' commands before saturation every ``log_every`` steps.
-    The integral inputs are the teacher PIDs' integrator states. Quacks like an
-    :class:`~jsbcub.autopilot.Autopilot` for :func:`jsbcub.flight.fly`."""
+    """The teacher autopilot with the controller's input layer run beside it: the loop set
+    of a recording flight of the kernel (:func:`jsbcub.kernel.run_flight`). Each update
+    leaves in :attr:`sample` the controller's inputs and the replaced loops' commands
+    before saturation, which :class:`_Samples` logs. The integral inputs are the teacher
+    PIDs' integrator states."""
 
     def __init__(self, teacher: Autopilot, spec: ControllerSpec, features: Features,
-                 log_every: int, inject: Mapping[str, Waveform] | None = None) -> None:
+                 inject: Mapping[str, Waveform] | None = None) -> None:
         self.loops = teacher.loops
         self.inject = dict(inject or {})
         self.replaced = [n in spec.replaces for n in spec.teacher_loops]
         self.channels = spec.channels
         self.names = spec.features
         self.features = features
-        self.log_every = log_every
         by_name = dict(zip(spec.teacher_loops, self.loops, strict=True))
         self.integrators = {}
         for k, (loop, attr) in _INTEGRATORS.items():
@@ -418,10 +418,7 @@ class _Recorder:
             lp.reset()
         self.features.reset()
         self.k = 0
-        self.t: list[float] = []
-        self.x: list[list[float]] = []
-        self.y: list[list[float]] = []
-        self.saturated = dict.fromkeys(self.channels, 0)
+        self.sample: tuple[dict[str, float], dict[str, float]] = ({}, {})
 
     def update(self, m: Measurement, refs: Mapping[str, float], dt: float) -> list[float]:
         r = dict(refs)
@@ -442,15 +439,41 @@ class _Recorder:
         for k, pid in self.integrators.items():
             f[k] = pid.tap["integral"]
         self.features.integrate(dt)
-        if self.k % self.log_every == 0:
-            self.t.append(self.k * dt)
-            self.x.append([f[n] for n in self.names])
-            self.y.append([target[c] for c in self.channels])
-            for c in self.channels:
-                self.saturated[c] += int(abs(target[c]) > CHANNEL_LIMITS[c])
+        self.sample = (f, target)
         self.k += 1
         self.last_refs = r
         return [cmd[c] for c in CHANNELS]
+
+
+class _Samples:
+    """The kernel logger of a recording flight: every `every` steps, before the step, the
+    :class:`_Recorder`'s inputs (:attr:`x`) and targets (:attr:`y`) at time :attr:`t`,
+    and per surface the number of targets beyond its limit (:attr:`saturated`)."""
+
+    phase = "before"
+
+    def __init__(self, recorder: _Recorder, every: int) -> None:
+        self.recorder, self.every = recorder, every
+        self.saturated = dict.fromkeys(recorder.channels, 0)
+
+    def start(self, flight: Any) -> Callable[[int, np.ndarray, Any], None]:
+        self.t: list[float] = []
+        self.x: list[list[float]] = []
+        self.y: list[list[float]] = []
+        rec, names, channels = self.recorder, self.recorder.names, self.recorder.channels
+        every, dt, sat = self.every, flight.plant.dt, self.saturated
+
+        def record(row: int, x: np.ndarray, refs: Any) -> None:
+            f, target = rec.sample
+            self.t.append(row * every * dt)           # the step's time (i - 1) dt
+            self.x.append([f[n] for n in names])
+            self.y.append([target[c] for c in channels])
+            for c in channels:
+                sat[c] += int(abs(target[c]) > CHANNEL_LIMITS[c])
+        return record
+
+    def finish(self, rows: int) -> _Samples:
+        return self
 
 
 def _feature_params(gains: Mapping[str, Any]) -> dict[str, float]:
@@ -501,7 +524,7 @@ def record_dataset(name: str, seed: int = 1, *, n_flights: int | None = None,
     """Fly the teacher of controller ``name`` ``n_flights`` times with excited references
     (module docstring) and return the recorded :class:`Dataset` (not saved)."""
     from ..environment import Environment
-    from ..flight import fly
+    from ..kernel import offset_references, run_flight, start_at
     from ..loops import build_autopilot, load_gains
     from ..provenance import provenance
     from ..sim import Simulator
@@ -540,43 +563,33 @@ def record_dataset(name: str, seed: int = 1, *, n_flights: int | None = None,
                     "seed": training_turbulence_seed(seed, k)}
         sim = Simulator()
         tr = trim(sim, airspeed=airspeed_mps, altitude=altitude_m)
-        sim.set_state(tr.state, tr.inputs)
-        sim.set_trims(tr.inputs)
-        sim.set_inputs((0.0, 0.0, 0.0, 0.0))
-        sim.start_flight()
+        start_at(sim, tr.state, tr.inputs)
         teacher = build_autopilot(list(spec.teacher_loops), "classical", tr)
         if p_limit is not None:          # the roll loop as heading hold flies it
             for lp in teacher.loops:
                 if isinstance(lp, RollAttitude):
                     lp.outer.lo, lp.outer.hi = -p_limit, p_limit
-        rec = _Recorder(teacher, spec, Features(tr.theta_rad, **fparams), log_every, inject)
+        rec = _Recorder(teacher, spec, Features(tr.theta_rad, **fparams), inject)
         base = {"theta": tr.theta_rad, "altitude": altitude_m, "airspeed": airspeed_mps,
                 "heading": 0.0, "phi": 0.0, "beta": 0.0, "gamma": 0.0}
-
-        def refs(t: float, base=base, waves=waves) -> dict[str, float]:
-            r = dict(base)
-            for s, w in waves.items():
-                r[s] = base[s] + w(t)
-            return r
-
         env = Environment.from_dict({"turbulence": turb}) if turb else None
-        n_steps = int(round(duration / sim.dt))
-        fly(sim, duration, log_every=n_steps, environment=env, autopilot=rec,
-            references=refs)
-        xs.append(np.array(rec.x))
-        ys.append(np.array(rec.y))
-        ts.append(np.array(rec.t))
-        fl.append(np.full(len(rec.t), k, dtype=np.int64))
+        log = run_flight(sim, int(round(duration / sim.dt)), loops=rec,
+                         references=offset_references(base, waves.items()),
+                         environment=env, logger=_Samples(rec, log_every)).log
+        xs.append(np.array(log.x))
+        ys.append(np.array(log.y))
+        ts.append(np.array(log.t))
+        fl.append(np.full(len(log.t), k, dtype=np.int64))
         flights.append({"id": k, "split": "check" if k in check else "train",
-                        "n_samples": len(rec.t),
-                        "samples_beyond_limit": dict(rec.saturated),
+                        "n_samples": len(log.t),
+                        "samples_beyond_limit": dict(log.saturated),
                         "excitation": {s: w.describe() for s, w in waves.items()},
                         "injection": {c: w.describe() for c, w in inject.items()},
                         "turbulence": turb, "roll_rate_limit_radps": p_limit})
         if progress:
             tdesc = f"W20 {turb['w20_mps']:.1f} m/s seed {turb['seed']}" if turb else "none"
             progress(f"flight {k + 1}/{n_flights} ({flights[-1]['split']}): "
-                     f"{len(rec.t)} samples, turbulence {tdesc}")
+                     f"{len(log.t)} samples, turbulence {tdesc}")
     assert tr is not None
     prov = {
         "format": DATA_FORMAT, "format_version": 1, "controller": name,
