@@ -60,6 +60,11 @@ _ALIASES = {"time_s": TIME_COLUMN, "rpm": "propeller_rpm", "wind_north_mps": "wi
             **{f"pos_{n}": c for n, c in zip(INPUT_NAMES, POS_COLUMNS, strict=True)}}
 
 
+# column-name suffix -> unit (FlightLog.units)
+_UNITS = {"s": "s", "m": "m", "mps": "m/s", "rad": "rad", "radps": "rad/s", "frac": "-",
+          "n": "N", "rpm": "rpm"}
+
+
 def ref_column(key: str) -> str:
     """The column of reference `key` (a scenario signal): ``ref_<key>_<unit>``."""
     unit = REF_UNITS.get(key)
@@ -123,6 +128,39 @@ class FlightLog:
         """A 3x3 overview figure of the flight, saved as PNG."""
         from .plots import plot_flight
         return plot_flight(self, path, title)
+
+    @property
+    def units(self) -> dict[str, str]:
+        """The unit of every column (:attr:`columns`), read from its suffix: ``theta_rad``
+        rad, ``q_radps`` rad/s, ``airspeed_mps`` m/s, ``thrust_n`` N, ``propeller_rpm`` rpm,
+        ``t_s`` s, a throttle fraction ``-`` ('' for a reference of no known unit)."""
+        return {c: _UNITS.get(c.rsplit("_", 1)[-1], "") for c in self.columns}
+
+    def to_timeresponse(self) -> Any:
+        """The log as python-control's ``TimeResponseData``: the outputs are every logged
+        signal (:attr:`columns` after the time, in that order, their names the
+        ``output_labels``), the states the 12 states (``state_labels`` the state columns),
+        the inputs the pilot commands (``input_labels`` the ``cmd_*`` columns); SI, rad."""
+        import control as ct
+        names = self.columns[1:]
+        return ct.TimeResponseData(
+            self.time_s, np.array([self.signal(c) for c in names]), states=self.states.T,
+            inputs=self.commands.T, output_labels=names, state_labels=list(STATE_COLUMNS),
+            input_labels=list(CMD_COLUMNS), title=str(self.meta.get("title", "flight")))
+
+    def to_dataframe(self) -> Any:
+        """The log as a pandas ``DataFrame``, one column per :attr:`columns` (``t_s``
+        first, as in the CSV), the units in ``df.attrs["units"]``. pandas is not a
+        dependency of jsbcub: ImportError naming it if it is not installed."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError("FlightLog.to_dataframe needs pandas, which jsbcub does not "
+                              "install: pip install pandas (or use to_csv or "
+                              "to_timeresponse)") from None
+        df = pd.DataFrame({c: self.signal(c) for c in self.columns})
+        df.attrs["units"] = self.units
+        return df
 
 
 class FlightRecorder:
