@@ -35,8 +35,9 @@ def main() -> None:
               f"{info['achieved_linear']['overshoot_pct']:.2f} %")
     write_json(out, {"provenance": provenance(extra={
                          "made_by": "scripts/design_axis_pid.py",
-                         "sign": "thesis sign: surface = -PID(error); positive gains are "
-                                 "stabilising", "wall_s": time.perf_counter() - t0}),
+                         "sign": "airframe sign: surface = +PID(error); stabilising "
+                                 "gains are negative (jsbcub.tuning)",
+                         "wall_s": time.perf_counter() - t0}),
                      "loops": loops})
     print(f"wrote {out}")
 

@@ -242,6 +242,7 @@ def test_the_ga_objective_is_a_kernel_flight_and_a_direct_call_gives_its_cost(
         ControllerSpec,
         _flight,
         axis_autopilot,
+        gains_from_genes,
         step_reference,
     )
     ax = AXES[axis]
@@ -254,7 +255,7 @@ def test_the_ga_objective_is_a_kernel_flight_and_a_direct_call_gives_its_cost(
     base = {"theta": tr.theta_rad, "phi": tr.phi_rad, "psi": float(tr.state[8]),
             "airspeed": tr.airspeed_mps, "altitude": tr.altitude_m,
             "heading": float(tr.state[8]), "beta": 0.0}
-    spec = ControllerSpec("c", "pid", *genes)
+    spec = ControllerSpec("c", "pid", *gains_from_genes(genes))
     res = run_flight(sim, int(round(STEP_S / sim.dt)),
                      loops=axis_autopilot(ax, AxisLoop(ax, spec.build(ax)), tr),
                      references=offset_references(base, [(ax.signal, step_reference)]),

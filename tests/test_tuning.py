@@ -18,8 +18,10 @@ from jsbcub.tuning import (
     ControllerSpec,
     classic_spec,
     evaluate_controller,
+    gains_from_genes,
     load_tuned,
     run_tuning,
+    thesis_specs,
 )
 
 
@@ -35,18 +37,19 @@ def test_a_flight_depends_only_on_its_genes():
 
 
 @pytest.mark.parametrize("axis", list(AXES))
-def test_positive_gains_stabilise_every_axis_and_negative_ones_do_not(axis):
-    """The thesis sign (surface = -PID(error)) is right for all three surfaces: our classic
-    PID reaches the 0.087 rad step; the same gains negated run away from it."""
+def test_negative_gains_stabilise_every_axis_and_positive_ones_do_not(axis):
+    """The airframe's sign (surface = +PID(error)) for all three surfaces: our classic PID,
+    gains negative as stored, reaches the 0.087 rad step; the GA's genes are the magnitudes
+    (gains = -genes), and the same gains with the other sign run away from the step."""
     spec = classic_spec(AXES[axis])
+    assert spec.kp < 0 and spec.ki < 0 and spec.kd < 0
     good = evaluate_controller(axis, spec)
     assert not good["diverged"]
     assert good["settling_min"] > 0.05 and good["settling_max"] < 0.11   # about 0.087 rad
-    flipped = ControllerSpec("flipped", "pid", -spec.kp, -spec.ki, -spec.kd)
+    genes = np.array([-spec.kp, -spec.ki, -spec.kd])
+    assert gains_from_genes(genes) == pytest.approx((spec.kp, spec.ki, spec.kd), abs=0)
     c = AxisCost(axis)
-    assert c(np.array([-spec.kp, -spec.ki, -spec.kd])) > 5 * c(np.array(
-        [spec.kp, spec.ki, spec.kd]))
-    assert flipped.kp < 0
+    assert c(-genes) > 5 * c(genes)
 
 
 def _small(tmp_path: Path, **kw):
@@ -151,8 +154,7 @@ def test_committed_tuned_controllers_reproduce_and_rank_as_documented(axis):
     ax = AXES[axis]
     classic = classic_spec(ax)
     hand = ControllerSpec("fuzzy_pid", "fuzzy-pid", classic.kp, classic.ki, classic.kd)
-    thesis = ControllerSpec("thesis", "pid", *(ax.thesis["thesis_classic_pid"][k]
-                                               for k in ("kp", "ki", "kd")))
+    thesis = thesis_specs(ax)[0]
     assert calm["itae"] < evaluate_controller(axis, hand)["itae"]
     assert load_tuned(axis, "pid", TUNED_DIR)[1]["best_cost"] < \
         evaluate_controller(axis, thesis)["itae"]

@@ -81,10 +81,15 @@ class Target:
 def _tuned_costs(out: Path) -> None:
     """Re-fly every committed tuned controller on JSBSim: the GA's objective at its genes
     (`best_cost`) and the verification the record reports (`verified_nonlinear`)."""
-    import numpy as np
-
     from .io import write_json
-    from .tuning import AXES, CONTROLLER_KINDS, AxisCost, evaluate_controller, load_tuned
+    from .tuning import (
+        AXES,
+        CONTROLLER_KINDS,
+        AxisCost,
+        evaluate_controller,
+        genes_from_gains,
+        load_tuned,
+    )
     for axis in AXES:
         for kind in CONTROLLER_KINDS:
             got = load_tuned(axis, kind)
@@ -95,7 +100,7 @@ def _tuned_costs(out: Path) -> None:
                             k1=spec.k1, k2=spec.k2)
             write_json(out / f"{axis}_{kind.replace('-', '_')}.json",
                        {"loop": axis, "kind": kind,
-                        "best_cost": cost(np.array([spec.kp, spec.ki, spec.kd])),
+                        "best_cost": cost(genes_from_gains(spec)),
                         "verified_nonlinear": evaluate_controller(axis, spec)})
 
 

@@ -13,13 +13,17 @@ axis          signal       surface    other loops flown alongside (classical.jso
                                       airspeed by throttle
 ============  ===========  =========  ===================================================
 
-Sign convention (stated once): the controller under test works in the thesis's sign, where
-positive gains are stabilising: its output u goes to the surface as ``-u`` (positive
-elevator pitches nose down, positive aileron rolls left, positive rudder yaws left). So the
-thesis's classic pitch PID Kp 2.28, Ki 7.6, Kd 0.171 is flown as printed, and our classical
-pitch PID (negative gains in controllers/classical.json, autopilot sign) appears here with
-its signs flipped. The output is limited to the surface's travel (elevator 25 deg, aileron
-20 deg, rudder 30 deg) with back-calculation anti-windup.
+Sign convention: the airframe's and the autopilot's, the one every gain file uses
+(``controllers/classical.json``, ``axis_classic.json``, ``tuned/``): surface delta =
++controller(reference, signal). Positive elevator pitches nose down, positive aileron rolls
+left, positive rudder yaws left, so the stabilising gains of all three loops are negative.
+The thesis prints its Table 6 gains in its controller's sign (surface = -PID, positive
+gains); :func:`thesis_specs` negates them once, on reading. The GA's genes are those
+positive magnitudes (its bounds, ours or the thesis's [0, 40] initial range, are stated in
+them): :func:`gains_from_genes` turns genes into gains. The output is limited to the
+surface's travel (elevator 25 deg, aileron 20 deg, rudder 30 deg) with back-calculation
+anti-windup. (Negating every gain negates the PID's output exactly, saturation and
+anti-windup included, so this is the same flight bit for bit as the thesis's sign.)
 
 Test signals, from the trim at 15 m/s, 150 m (the thesis's): a 0.087 rad step of the
 attitude reference held for :data:`STEP_S` seconds, and a +/-5 deg doublet (+5 deg for 2 s,
@@ -55,7 +59,8 @@ __all__ = ["AXES", "Axis", "AxisLoop", "ControllerSpec", "AxisCost", "AxisFlight
            "step_reference", "doublet_reference", "evaluate_controller", "TUNED_DIR",
            "load_tuned", "classic_spec", "thesis_specs", "comparison_specs",
            "CONTROLLER_KINDS", "default_fuzzy_scaling", "LOOP_BOUNDS", "tuning_config",
-           "run_tuning", "design_axis_pid", "make_axis_evaluator", "get_axis"]
+           "run_tuning", "design_axis_pid", "make_axis_evaluator", "get_axis",
+           "gains_from_genes", "genes_from_gains"]
 
 STEP_RAD = 0.087
 STEP_S = 4.0
@@ -122,8 +127,9 @@ def default_fuzzy_scaling(axis: Axis) -> tuple[float, float]:
 
 @dataclass(frozen=True)
 class ControllerSpec:
-    """A controller for one axis, in the thesis sign: `kind` "pid" or "fuzzy-pid", base
-    gains, setpoint weight b (2-DOF PID; 1 = classic), fuzzy scaling k1/k2."""
+    """A controller for one axis, in the airframe's sign (stabilising gains negative, see
+    the module docstring): `kind` "pid" or "fuzzy-pid", base gains, setpoint weight b
+    (2-DOF PID; 1 = classic), fuzzy scaling k1/k2."""
 
     label: str
     kind: str
@@ -158,7 +164,7 @@ class ControllerSpec:
 
 
 class AxisLoop(Loop):
-    """The controller under test on one axis: surface delta = -controller(ref, signal)."""
+    """The controller under test on one axis: surface delta = +controller(ref, signal)."""
 
     name = "axis"
 
@@ -174,7 +180,7 @@ class AxisLoop(Loop):
     def step(self, m: Measurement, refs: dict[str, float], cmd: dict[str, float],
              dt: float) -> None:
         y = getattr(m, self._signal)
-        cmd[self._channel] -= self.controller.update(refs[self._signal], y, dt)
+        cmd[self._channel] += self.controller.update(refs[self._signal], y, dt)
 
 
 SUPPORT_CHANNELS: Mapping[str, str] = {"roll_attitude": "aileron", "yaw_damper": "rudder",
@@ -328,11 +334,11 @@ class AxisCost:
         ControllerSpec("check", self.kind, 0.0, 0.0, 0.0)
 
     def spec(self, x: Sequence[float]) -> ControllerSpec:
-        """Genes (Kp, Ki, Kd), or (Kp, Ki, Kd, K1, K2) for a fuzzy PID that tunes its
-        scaling gains too."""
+        """Genes (|Kp|, |Ki|, |Kd|), or (|Kp|, |Ki|, |Kd|, K1, K2) for a fuzzy PID that
+        tunes its scaling gains too (:func:`gains_from_genes`)."""
         k1, k2 = (float(x[3]), float(x[4])) if len(x) == 5 else (self.k1, self.k2)
-        return ControllerSpec("candidate", self.kind, float(x[0]), float(x[1]), float(x[2]),
-                              b=self.b, k1=k1, k2=k2)
+        return ControllerSpec("candidate", self.kind, *gains_from_genes(x), b=self.b,
+                              k1=k1, k2=k2)
 
     def __call__(self, x: np.ndarray) -> float:
         from .ga import get_cost_function
@@ -368,16 +374,27 @@ def load_tuned(axis: str, kind: str, directory: Path | str = TUNED_DIR
     return spec, d
 
 
+def gains_from_genes(x: Sequence[float]) -> tuple[float, float, float]:
+    """(Kp, Ki, Kd) of the GA's genes: the genes are the stabilising magnitudes, the gains
+    in the airframe's sign are their negatives (module docstring)."""
+    return -float(x[0]), -float(x[1]), -float(x[2])
+
+
+def genes_from_gains(spec: ControllerSpec) -> np.ndarray:
+    """The GA's genes of a controller: the inverse of :func:`gains_from_genes`."""
+    return np.array([-spec.kp, -spec.ki, -spec.kd])
+
+
 def classic_spec(axis: Axis) -> ControllerSpec:
-    """Our classic PID for the axis (thesis sign): pitch from controllers/classical.json
+    """Our classic PID for the axis, gains as stored: pitch from controllers/classical.json
     (scripts/design_classical.py), roll and yaw from controllers/axis_classic.json
     (scripts/design_axis_pid.py)."""
     from .loops import load_gains
     if axis.name == "pitch":
         g = load_gains("classical")["pitch_attitude_pid"]
-        src = "controllers/classical.json pitch_attitude_pid (signs flipped to thesis sign)"
-        return ControllerSpec("classic_pid", "pid", -g["kp"], -g["ki"], -g["kd"],
-                              g.get("b", 1.0), source=src)
+        return ControllerSpec("classic_pid", "pid", g["kp"], g["ki"], g["kd"],
+                              g.get("b", 1.0),
+                              source="controllers/classical.json pitch_attitude_pid")
     path = controllers_dir() / "axis_classic.json"
     if not path.is_file():
         raise FileNotFoundError(f"{path} not found: run scripts/design_axis_pid.py")
@@ -393,10 +410,11 @@ def classic_spec(axis: Axis) -> ControllerSpec:
 
 
 def thesis_specs(axis: Axis) -> list[ControllerSpec]:
-    """The thesis's classic PID of this loop (Table 6), flown as printed."""
+    """The thesis's classic PID of this loop (Table 6): printed in its controller's sign
+    (surface = -PID), negated here into ours, the only place that converts."""
     th = axis.thesis["thesis_classic_pid"]
-    return [ControllerSpec("thesis_classic_pid", "pid", th["kp"], th["ki"], th["kd"],
-                           source="thesis Table 6 classic PID")]
+    return [ControllerSpec("thesis_classic_pid", "pid", -th["kp"], -th["ki"], -th["kd"],
+                           source="thesis Table 6 classic PID (printed signs negated)")]
 
 
 def comparison_specs(axis: Axis, tuned_dir: Path | str = TUNED_DIR
@@ -446,7 +464,7 @@ def design_axis_pid(axis: Axis | str, x0: Sequence[float] = (1.0, 1.0, 0.1),
             "airspeed": tr.airspeed_mps, "altitude": tr.altitude_m}
 
     def run(z: np.ndarray) -> tuple[float, dict]:
-        spec = ControllerSpec("design", "pid", *(float(v) for v in z))
+        spec = ControllerSpec("design", "pid", *gains_from_genes(z))
         ap = axis_autopilot(ax, AxisLoop(ax, spec.build(ax)), tr)
         refs = dict(base)
         refs[ax.signal] = base[ax.signal] + STEP_RAD
@@ -461,11 +479,11 @@ def design_axis_pid(axis: Axis | str, x0: Sequence[float] = (1.0, 1.0, 0.1),
                                                   "maxfev": maxfev})
     z = np.abs(res.x) * scale
     cost, m = run(z)
-    spec = ControllerSpec("classic_pid", "pid", float(z[0]), float(z[1]), float(z[2]),
+    spec = ControllerSpec("classic_pid", "pid", *gains_from_genes(z),
                           source=f"scripts/design_axis_pid.py ({ax.name})")
     return spec, {"requirement": f"0.087 rad step on the linear model: overshoot <= "
                                  f"{max_os} %, settling <= {max_ts} s",
-                  "method": "PID (thesis sign), minimum ITAE with requirement penalties, "
+                  "method": "PID (airframe sign), minimum ITAE with requirement penalties, "
                             "Nelder-Mead", "cost": cost,
                   "achieved_linear": {k: (float(v) if math.isfinite(v) else None)
                                       for k, v in m.items()}}
@@ -498,7 +516,7 @@ LOOP_BOUNDS: Mapping[str, tuple[tuple[float, float], ...]] = {
     "roll": ((0.0, 20.0), (0.0, 50.0), (0.0, 2.0)),
     "yaw": ((0.0, 40.0), (0.0, 40.0), (0.0, 10.0)),
 }
-"""Default GA search bounds of (Kp, Ki, Kd) per loop, thesis sign; the initial population is
+"""Default GA search bounds of the genes (|Kp|, |Ki|, |Kd|) per loop; the initial population is
 uniform in them. Each covers about 5x our classic gain of that loop (axis_classic.json,
 classical.json) in the stabilising sign. The thesis's [-100, 100] (initial [0, 40]) for
 every gene (``bounds="thesis"``) spends half its volume on destabilising signs and gives Kd
@@ -665,7 +683,7 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
     if tune_scaling:
         k1, k2 = float(res.x[3]), float(res.x[4])
     spec = ControllerSpec(f"{kind.replace('-', '_')}_ga" if kind == "fuzzy-pid" else "ga_pid",
-                          kind, *(float(v) for v in res.x[:3]), k1=k1, k2=k2,
+                          kind, *gains_from_genes(res.x), k1=k1, k2=k2,
                           source=f"controllers/tuned/{axis}_{kind.replace('-', '_')}.json")
     record: dict[str, Any] = {
         "controller": spec.to_dict(),
