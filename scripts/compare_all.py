@@ -19,11 +19,11 @@ from pathlib import Path
 import numpy as np
 
 from jsbcub.anfis.control import build_anfis_loop
+from jsbcub.axes import _flight
 from jsbcub.compare import compare_loop, comparison_table
 from jsbcub.io import output_set, write_json, write_text
 from jsbcub.provenance import provenance
 from jsbcub.scriptargs import artifact_path, script_parser
-from jsbcub.tuning import _flight
 
 ARTIFACT = "controllers/tuned"
 

@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import time
 
+from jsbcub.axes import design_axis_pid, evaluate_controller
 from jsbcub.io import write_json
 from jsbcub.provenance import provenance
 from jsbcub.scriptargs import artifact_path, script_parser
-from jsbcub.tuning import design_axis_pid, evaluate_controller
 
 ARTIFACT = "controllers/axis_classic.json"
 

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from .autopilot import Loop
-from .tuning import (
+from .axes import (
     TUNED_DIR,
     ControllerSpec,
     comparison_specs,

@@ -1,7 +1,7 @@
 """The flight kernel: the one step loop that every flight of jsbcub runs.
 
 Scenarios (:func:`jsbcub.scenario.run_scenario`), the GA objective and the chapter-6
-comparison (:meth:`jsbcub.tuning.AxisFlight.fly`), ANFIS data recording
+comparison (:meth:`jsbcub.axes.AxisFlight.fly`), ANFIS data recording
 (:func:`jsbcub.anfis.data.record_dataset`), validation flights and plain logged flights
 (:func:`jsbcub.flight.fly`) and the linear model
 (:meth:`jsbcub.linear_sim.LinearSimulation.fly`) all call :func:`run_flight`; each is a

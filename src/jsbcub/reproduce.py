@@ -81,15 +81,15 @@ class Target:
 def _tuned_costs(out: Path) -> None:
     """Re-fly every committed tuned controller on JSBSim: the GA's objective at its genes
     (`best_cost`) and the verification the record reports (`verified_nonlinear`)."""
-    from .io import write_json
-    from .tuning import (
+    from .axes import (
         AXES,
         CONTROLLER_KINDS,
-        AxisCost,
         evaluate_controller,
         genes_from_gains,
         load_tuned,
     )
+    from .io import write_json
+    from .tuning import AxisCost
     for axis in AXES:
         for kind in CONTROLLER_KINDS:
             got = load_tuned(axis, kind)

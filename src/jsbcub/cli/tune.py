@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from ..tuning import AXES, CONTROLLER_KINDS, TUNED_DIR
+from ..axes import AXES, CONTROLLER_KINDS, TUNED_DIR
 from .args import add_turbulence, command_line, int_at_least, seed
 
 __all__ = ["add_parsers", "cmd_tune", "cmd_compare"]
@@ -86,7 +86,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     extra = []
     for name in args.anfis or ():
         from ..anfis.control import build_anfis_loop
-        from ..tuning import _flight
+        from ..axes import _flight
         extra.append((f"anfis_{name}", build_anfis_loop(name, _flight(15.0, 150.0,
                                                                       "classical").trim)))
     res = compare_loop(args.loop, args.turbulence, extra, tuned_dir=args.tuned_dir)
