@@ -36,7 +36,7 @@ def main() -> None:
     write_json(out, {"provenance": provenance(extra={
                          "made_by": "scripts/design_axis_pid.py",
                          "sign": "airframe sign: surface = +PID(error); stabilising "
-                                 "gains are negative (jsbcub.tuning)",
+                                 "gains are negative (jsbcub.axes)",
                          "wall_s": time.perf_counter() - t0}),
                      "loops": loops})
     print(f"wrote {out}")
