@@ -15,7 +15,7 @@ from typing import Any
 
 from .io import output_set, write_json
 
-__all__ = ["validate_doublets", "validate_modal", "validate_envelope"]
+__all__ = ["validate_doublets", "validate_modal", "validate_envelope", "validate_modes_flown"]
 
 
 def _reference(airspeed: float, altitude: float):
@@ -104,3 +104,35 @@ def validate_envelope(out: Path | str, workers: int = 2, progress: bool = True,
                               | ({"modes": p["modes"]} if p["ok"] else {}) for p in points],
                    "files": [j.name, c.name, fig.name]}
         return _write(stage, summary, prov)
+
+
+def validate_modes_flown(out: Path | str, airspeed: float = 15.0, altitude: float = 150.0,
+                         dt: float | None = None, integrators: dict[str, Any] | None = None,
+                         provenance: dict[str, Any] | None = None) -> dict:
+    """Every mode's wn/zeta or tau fitted to the nonlinear free flight
+    (jsbcub.validation.flown_modes) beside the linear model's, at step `dt` and JSBSim
+    `integrators`, with the cost per step of that setting and of the default one."""
+    from .linearize import linearize
+    from .modes import analyse_modes
+    from .sim import DEFAULT_DT, Simulator
+    from .trim import trim
+    from .validation import flown_modes, step_cost
+    out = Path(out)
+    sim = Simulator(dt=DEFAULT_DT if dt is None else dt, integrators=integrators)
+    tr = trim(sim, airspeed=airspeed, altitude=altitude)
+    lin = linearize(sim, tr)
+    rows = [m.to_dict() for m in flown_modes(sim, tr, lin, analyse_modes(lin))]
+    ref = Simulator()
+    tr_ref = trim(ref, airspeed=airspeed, altitude=altitude)
+    cost, cost_default = math.inf, math.inf
+    for _ in range(5):          # interleaved, best of each: the machine's load cancels
+        cost = min(cost, step_cost(sim, tr, repeats=1))
+        cost_default = min(cost_default, step_cost(ref, tr_ref, repeats=1))
+    with output_set(out) as stage:
+        summary = {"airspeed_mps": airspeed, "altitude_m": altitude, "dt_s": sim.dt,
+                   "integrators": sim.integrators, "modes": rows,
+                   "cost_per_step_s": cost, "default_cost_per_step_s": cost_default,
+                   "cost_ratio": cost / cost_default,
+                   "cost_per_flight_second_ratio": (cost / sim.dt) / (cost_default / DEFAULT_DT),
+                   "files": []}
+        return _write(stage, summary, provenance)

@@ -12,15 +12,18 @@ Everything public is SI and radians, ordered as in :mod:`jsbcub.state`. The adap
   state (quasi-steady engine, see :meth:`Simulator.settle_engine`).
 
 Default step: 1/240 s. The fastest mode of the model (roll, ~ -19 1/s; short period
-|lambda| ~ 18 rad/s) gives |lambda| dt < 0.08 there, well inside the Adams-Bashforth
-stability region, and the field notes measured 1/120 s to be too coarse for doublets.
+|lambda| ~ 18 rad/s) gives |lambda| dt < 0.08 there, and the field notes measured 1/120 s
+to be too coarse for doublets. JSBSim's default integrators here are rectangular Euler for
+the rotational rates and the attitude (AB2 / AB3 for the translational ones), so the fast
+modes fly with an error ~ |lambda| dt / 2: `jsbcub validate modes-flown` measures it, and
+`Simulator(integrators=...)` chooses others.
 """
 
 from __future__ import annotations
 
 import math
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from math import isfinite
 from pathlib import Path
 from typing import Any
@@ -32,7 +35,7 @@ from .resources import aircraft_dir
 from .state import INPUT_NAMES, STATE_NAMES
 
 __all__ = ["Simulator", "SimulationDiverged", "UnknownPropertyError", "FT", "LBF",
-           "DEFAULT_DT"]
+           "DEFAULT_DT", "INTEGRATOR_KEYS", "INTEGRATOR_TYPES", "integrator_type"]
 
 FT = 0.3048                  # m per ft
 LBF = 4.4482216152605        # N per lbf
@@ -48,6 +51,14 @@ _INTEGRATORS = ("simulation/integrator/rate/rotational",
                 "simulation/integrator/rate/translational",
                 "simulation/integrator/position/rotational",
                 "simulation/integrator/position/translational")
+# Keys of `Simulator(integrators=...)` / `set_integrators`, in the order of _INTEGRATORS.
+INTEGRATOR_KEYS = ("rate_rotational", "rate_translational", "position_rotational",
+                   "position_translational")
+# JSBSim FGPropagate::eIntegrateType. Buss1/2 and local linearization are attitude
+# (quaternion) schemes: JSBSim applies them to position_rotational only.
+INTEGRATOR_TYPES = {"none": 0, "euler": 1, "trapezoidal": 2, "ab2": 3, "ab3": 4, "ab4": 5,
+                    "buss1": 6, "buss2": 7, "local_linearization": 8, "ab5": 9}
+_ATTITUDE_ONLY = {6, 7, 8}
 
 # Input channels: command properties written by the adapter (SI already: rad, 0..1).
 _CMD = ("fcs/throttle-cmd-norm", "fcs/elevator-cmd-rad", "fcs/aileron-cmd-rad",
@@ -81,11 +92,14 @@ class Simulator:
     dt: integration step in s, set before the model is loaded.
     aircraft_root: folder holding the aircraft folders (default: the repository's).
     latitude_deg, longitude_deg: start point (default: Istanbul, where the thesis was made).
+    integrators: JSBSim integrator types by key of INTEGRATOR_KEYS, each a name of
+        INTEGRATOR_TYPES or its number (default: JSBSim's, unchanged); see set_integrators.
     """
 
     def __init__(self, aircraft: str = "j3cub", dt: float = DEFAULT_DT,
                  aircraft_root: Path | str | None = None, latitude_deg: float = 41.1,
-                 longitude_deg: float = 29.0) -> None:
+                 longitude_deg: float = 29.0,
+                 integrators: Mapping[str, str | int] | None = None) -> None:
         import jsbsim  # imported here so that importing jsbcub stays cheap
 
         if not (0.0 < dt <= 0.02):
@@ -157,7 +171,8 @@ class Simulator:
             "lat-geod-rad", "long-gc-rad", "h-sl-ft", "u-fps", "v-fps", "w-fps", "phi-rad",
             "theta-rad", "psi-true-rad", "p-rad_sec", "q-rad_sec", "r-rad_sec")}
         self._integrator_nodes = [n(p) for p in _INTEGRATORS]
-        self._integrator_types = [nd.get_double_value() for nd in self._integrator_nodes]
+        if integrators:
+            self.set_integrators(integrators)
 
         # Thesis sec. 2.2.1: fixed mass and CG, so fuel burn is frozen.
         self["propulsion/fuel_freeze"] = 1.0
@@ -315,6 +330,20 @@ class Simulator:
         self["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = wind_20ft_mps / FT
         self["atmosphere/turbulence/milspec/severity"] = float(severity)
 
+    @property
+    def integrators(self) -> dict[str, int]:
+        """The JSBSim integrator types in use, by key of INTEGRATOR_KEYS."""
+        return {k: int(nd.get_double_value())
+                for k, nd in zip(INTEGRATOR_KEYS, self._integrator_nodes, strict=True)}
+
+    def set_integrators(self, integrators: Mapping[str, str | int]) -> None:
+        """Choose JSBSim integrators, e.g. ``{"rate_rotational": "ab2"}``; keys not given keep
+        their type. The choice lasts through trim, settle_engine and linearize."""
+        types = {k: integrator_type(k, v) for k, v in integrators.items()}
+        for k, nd in zip(INTEGRATOR_KEYS, self._integrator_nodes, strict=True):
+            if k in types:
+                nd.set_double_value(float(types[k]))
+
     # -- running ------------------------------------------------------------------------
     def step(self, n: int = 1) -> np.ndarray:
         """Advance n steps of dt; returns the new state. Raises SimulationDiverged at the
@@ -403,6 +432,8 @@ class Simulator:
         Returns the final |rpm change| of the last step."""
         fdm = self.fdm
         nodes = self._integrator_nodes
+        # Restore the types in use now (not those at construction): a user's choice stays.
+        types = [nd.get_double_value() for nd in nodes]
         for nd in nodes:
             nd.set_double_value(0.0)
         dt = 0.02
@@ -429,7 +460,7 @@ class Simulator:
         finally:
             fdm.set_dt(self.dt)
             fdm.set_sim_time(t_saved)      # the settling steps are not flight time
-            for nd, t in zip(nodes, self._integrator_types, strict=True):
+            for nd, t in zip(nodes, types, strict=True):
                 nd.set_double_value(t)
         return last_change
 
@@ -439,6 +470,25 @@ class Simulator:
         self.fdm.set_trim_status(True)
         self.fdm.run_ic()
         self.fdm.set_trim_status(False)
+
+
+def integrator_type(key: str, value: str | int) -> int:
+    """The JSBSim type number of integrator `key` (of INTEGRATOR_KEYS) given as a name of
+    INTEGRATOR_TYPES or its number; ValueError naming what is valid otherwise."""
+    if key not in INTEGRATOR_KEYS:
+        raise ValueError(f"unknown integrator {key!r}; valid: {', '.join(INTEGRATOR_KEYS)}")
+    names = {v: k for k, v in INTEGRATOR_TYPES.items()}
+    if isinstance(value, str) and value.strip().lower() in INTEGRATOR_TYPES:
+        t = INTEGRATOR_TYPES[value.strip().lower()]
+    elif isinstance(value, int | float) and not isinstance(value, bool) and value in names:
+        t = int(value)
+    else:
+        raise ValueError(f"integrator {key} = {value!r} is unknown; valid: "
+                         f"{', '.join(INTEGRATOR_TYPES)} (or 0-9)")
+    if t in _ATTITUDE_ONLY and key != "position_rotational":
+        raise ValueError(f"integrator {key} = {names[t]!r} applies to position_rotational only; "
+                         f"valid here: none, euler, trapezoidal, ab2, ab3, ab4, ab5")
+    return t
 
 
 def _state_reader(g: list[Callable[[], float]], lat0: float, lon0: float, kn: float,

@@ -36,7 +36,7 @@ from .trim import TrimResult
 
 __all__ = ["doublet", "DoubletCase", "run_doublets", "nrmse", "ResponsePair",
            "modal_responses", "impulse_responses", "lateral_pulses", "SURFACE_STATES",
-           "restore_trim"]
+           "restore_trim", "fit_eigenvalue", "FlownMode", "flown_modes", "step_cost"]
 
 SURFACE_STATES = {"elevator": ("u", "w", "q", "theta"),
                   "aileron": ("beta", "p", "r", "phi"),
@@ -251,3 +251,147 @@ def lateral_pulses(sim: Simulator, tr: TrimResult, lin: LinearModel,
                                     for s in sig]), meta={"surface": surface}))
     restore_trim(sim, tr)
     return out
+
+
+# -- flown modes: eigenvalues of the nonlinear flight's free responses --------------------
+
+def _mode_basis(t: np.ndarray, lam: complex, real_signal: bool, offset: bool) -> np.ndarray:
+    e = np.exp(lam * t)
+    if real_signal:
+        cols = [e.real, e.imag] if lam.imag != 0.0 else [e.real]
+    else:
+        cols = [e]
+    if offset:
+        cols.append(np.ones_like(t))
+    return np.column_stack(cols)
+
+
+def fit_eigenvalue(t: np.ndarray, y: np.ndarray, guess: complex,
+                   offset: bool = False) -> complex:
+    """The eigenvalue lambda of the least-squares fit y(t) ~ a exp(lambda t) (y complex: a
+    modal coordinate), or y ~ Re(a exp(lambda t)) (y real: a damped sinusoid if guess is
+    complex, an exponential if it is real), plus a constant if `offset`.
+
+    Variable projection: the amplitudes are linear and solved exactly for each lambda, so
+    only Re/Im lambda are searched (from `guess`, e.g. the linear model's eigenvalue)."""
+    from scipy.optimize import least_squares
+    t = np.asarray(t, dtype=float) - float(t[0])
+    y = np.asarray(y)
+    real_signal = not np.iscomplexobj(y)
+    osc = guess.imag != 0.0
+    scale = abs(guess)
+    if scale == 0.0:
+        raise ValueError("fit_eigenvalue needs a non-zero guess")
+
+    def lam_of(p: np.ndarray) -> complex:
+        return complex(p[0] * scale, p[1] * scale if osc else 0.0)
+
+    def residual(p: np.ndarray) -> np.ndarray:
+        M = _mode_basis(t, lam_of(p), real_signal, offset)
+        a, *_ = np.linalg.lstsq(M, y, rcond=None)
+        r = M @ a - y
+        return np.concatenate([r.real, r.imag]) if np.iscomplexobj(r) else r
+
+    p0 = np.array([guess.real, guess.imag] if osc else [guess.real]) / scale
+    sol = least_squares(residual, p0, xtol=1e-14, ftol=1e-14, gtol=1e-14)
+    lam = lam_of(sol.x)
+    return complex(lam.real, abs(lam.imag))
+
+
+def _wn_zeta_tau(lam: complex) -> tuple[float | None, float | None, float | None]:
+    if lam.imag != 0.0:
+        wn = abs(lam)
+        return wn, -lam.real / wn, None
+    return None, None, (-1.0 / lam.real if lam.real != 0.0 else math.inf)
+
+
+@dataclass
+class FlownMode:
+    """A mode's eigenvalue from the linear model and from the nonlinear free flight."""
+
+    name: str
+    linear: complex
+    flown: complex
+    duration_s: float
+    samples: int
+
+    def to_dict(self) -> dict:
+        """JSON-ready row: wn/zeta (oscillatory) or tau, linear and flown, difference %."""
+        wl, zl, tl = _wn_zeta_tau(self.linear)
+        wf, zf, tf = _wn_zeta_tau(self.flown)
+        osc = wl is not None
+        ql, qf = (wl, wf) if osc else (tl, tf)
+        return {"mode": self.name, "quantity": "wn_radps" if osc else "tau_s",
+                "linear": ql, "flown": qf, "difference_pct": 100.0 * (qf / ql - 1.0),
+                "linear_zeta": zl, "flown_zeta": zf,
+                "zeta_difference": (zf - zl) if osc else None,
+                "linear_eigenvalue": [self.linear.real, self.linear.imag],
+                "flown_eigenvalue": [self.flown.real, self.flown.imag],
+                "duration_s": self.duration_s, "samples": self.samples}
+
+
+_LON_MODES = ("short_period", "phugoid")
+
+
+def _fit_duration(lam: complex) -> float:
+    """Three time constants of the envelope, at most two periods (oscillatory) or 30 s."""
+    tc = 3.0 / abs(lam.real)
+    if lam.imag != 0.0:
+        return min(tc, 2.0 * 2.0 * math.pi / abs(lam.imag))
+    return min(tc, 30.0)
+
+
+def flown_modes(sim: Simulator, tr: TrimResult, lin: LinearModel, ma: ModalAnalysis,
+                modes: Sequence[str] = ("short_period", "phugoid", "roll", "spiral",
+                                        "dutch_roll"),
+                amplitude_rad: float = 0.005) -> list[FlownMode]:
+    """Excite each mode alone at the trim point and fit its eigenvalue to the free flight.
+
+    The initial deviation is the real part of the mode's right eigenvector in the linear
+    subsystem, scaled so that its largest angle-like component (u, v, w over V0; angles;
+    rates over |lambda|) is `amplitude_rad`. JSBSim flies hands-off (no autopilot); the
+    flown state deviation is projected on the mode's left eigenvector (the modal
+    coordinate, free of the other modes to first order) and fitted by
+    :func:`fit_eigenvalue` over :func:`_fit_duration`, from the second step on (the
+    first step starts the multistep integrators)."""
+    out = []
+    v0 = tr.airspeed_mps
+    for name in modes:
+        sub = "longitudinal" if name in _LON_MODES else "lateral"
+        sys = getattr(lin, sub)
+        labels = list(sys.state_labels)
+        lam, vec = np.linalg.eig(np.asarray(sys.A))
+        ev = ma[name].eigenvalue
+        i = int(np.argmin(np.abs(lam - ev)))
+        left = np.linalg.inv(vec)[i]
+        weight = np.array([1.0 / v0 if lab in ("u", "v", "w") else
+                           1.0 / abs(ev) if lab in ("p", "q", "r") else 1.0 for lab in labels])
+        v = vec[:, i] / vec[:, i][np.argmax(np.abs(vec[:, i] * weight))]   # real there
+        x0 = v.real * amplitude_rad / np.max(np.abs(v.real * weight))
+        idx = [state_index(lab) for lab in labels]
+        x = tr.state.copy()
+        x[idx] += x0
+        dur = _fit_duration(ev)
+        start_at(sim, x, tr.inputs)
+        log = fly(sim, dur)
+        restore_trim(sim, tr)
+        t = log.time_s
+        z = (log.states[:, idx] - tr.state[idx]) @ left
+        keep = t >= 1.5 * sim.dt
+        flown = fit_eigenvalue(t[keep], z[keep], complex(ev))
+        out.append(FlownMode(name=name, linear=complex(ev), flown=flown, duration_s=dur,
+                             samples=int(np.count_nonzero(keep))))
+    return out
+
+
+def step_cost(sim: Simulator, tr: TrimResult, steps: int = 3000, repeats: int = 3) -> float:
+    """Wall time of one `fdm.run()` at the trim point, s (best of `repeats` runs of
+    `steps` steps, hands-off)."""
+    import timeit
+    best = math.inf
+    run = sim.fdm.run
+    for _ in range(repeats):
+        start_at(sim, tr.state, tr.inputs)
+        best = min(best, timeit.timeit(run, number=steps) / steps)
+    restore_trim(sim, tr)
+    return best
