@@ -153,14 +153,14 @@ def test_dryden_filters_realise_the_spec_spectra_exactly():
 
 
 def test_von_karman_rational_filters_within_5_percent_of_analytic_for_L_Omega_up_to_10():
-    """MIL-HDBK-1797 approximations: |H|^2 / Phi_vonKarman within +/-5 % for
-    1e-3 <= L Omega <= 10 (u, v, w), and their variance >= 0.95 sigma^2."""
+    """Rational fits (issue 12): |H|^2 / Phi_vonKarman within +/-5 % for
+    1e-3 <= L Omega <= 10 (u, v, w), and their variance within 1 % of sigma^2."""
     t = VonKarman(1.0, 1.0, 1.0, 100.0, 100.0, 100.0)
     om = np.logspace(-3, 1, 81) * V / 100.0
     r = t.filter_spectrum(om, V)[:3] / t.spectrum(om, V)[:3]
     assert np.all(np.abs(r - 1.0) < 0.05), r.min(axis=1)
     var = np.diag(t._C @ t._P @ t._C.T)[:3]
-    assert np.all(var >= 0.95) and np.all(var <= 1.0)
+    np.testing.assert_allclose(var, 1.0, rtol=0.01)
 
 
 def test_turbulence_is_a_frozen_field_same_distance_steps_give_the_same_sequence():

@@ -33,15 +33,16 @@ In time, omega = V Omega (rad/s) and Phi(omega) = Phi(Omega)/V, one-sided per ra
 one-sided Welch estimate per Hz compares as S(f) = 2 pi Phi(omega = 2 pi f).
 :func:`dryden_psd` and :func:`von_karman_psd` return these in time (rad/s).
 
-Von Karman shaping filters (MIL-HDBK-1797 rational approximations, written with
-MIL-F-8785C's scale lengths; the handbook's 2 L_v, 2 L_w are the L_v, L_w here):
-  H_u = sigma_u sqrt(2 L_u/(pi V)) (1 + 0.25 T_u s) / (1 + 1.357 T_u s + 0.1987 T_u^2 s^2)
-  H_v = sigma_v sqrt(L_v/(pi V)) (1 + 2.7478 T_v s + 0.3398 T_v^2 s^2)
-        / (1 + 2.9958 T_v s + 1.9754 T_v^2 s^2 + 0.1539 T_v^3 s^3)            (w alike)
-with T = L/V. Against the analytic spectra above, |H|^2 is within -3.3/+2.8 % (u) and
--4.5/+1.4 % (v, w) for L Omega <= 10, -18 % and -10 % at L Omega = 30; they roll off as
-Omega^-2 instead of Omega^-5/3, so they under-read beyond that. Their variances are
-0.969 sigma_u^2 and 0.962 sigma_v^2 (the missing power is in that tail). Dryden's filters
+Von Karman shaping filters (rational fits, issue 12)
+  H(s) = prod_k (1 + s/z_k) / prod_k (1 + s/p_k),  s = L d/dx (unit DC gain),
+poles/zeros fitted once offline (least squares on the dB error over 1e-3 <= L Omega <= 1e5)
+to the normalised forms 1/(1 + (1.339 L Omega)^2)^(5/6) (u: 8 poles) and
+(1 + 8/3 (1.339 L Omega)^2)/(1 + (1.339 L Omega)^2)^(11/6) (v, w: 9 poles); the values are
+VonKarman._U and VonKarman._VW. |H|^2 is within 0.06 dB of the forms over that range and
+their variance within 0.1 % of sigma^2 (q_g, r_g 0.2 %), so the -5/3 tail the rate gusts
+live on is kept (the MIL-HDBK-1797 2nd/3rd-order forms read 5 dB low at 50 rad/s and
+q_g, r_g sigma 20-38 % low). Realised as cascades of lead-lag sections (well conditioned
+over the 5 decades) and stepped in modal form (VonKarman._discretise). Dryden's filters
 are exact: sigma sqrt(2L/(pi V))/(1 + T s) and sigma sqrt(L/(pi V))(1 + sqrt3 T s)/(1 + T s)^2.
 
 Low-altitude parameters (MIL-F-8785C sec. 3.7.2.3, h below 1000 ft, h and L in ft)
@@ -80,6 +81,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from scipy import linalg, signal
+from scipy.linalg.lapack import dpstrf as _dpstrf
 
 from ..sim import FT
 from ._check import check_keys, finite, non_negative, positive
@@ -231,6 +233,32 @@ def _realise(num: tuple[float, ...], den: tuple[float, ...], scale_m: float
     return a / scale_m, b / scale_m, c
 
 
+def _cascade(poles: tuple[float, ...], zeros: tuple[float, ...], scale_m: float
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, C) in distance x of prod(1 + s/z_k) / prod(1 + s/p_k), s = L d/dx, as a
+    cascade of unit-DC-gain sections (a lag 1/(1 + s/p_0), then lead-lags
+    (1 + s/z_k)/(1 + s/p_k+1)): bidiagonal and well conditioned over the decades the
+    poles span, where a companion form of the same polynomial would not be."""
+    p = sorted(poles)
+    z = sorted(zeros)
+    if len(z) != len(p) - 1:
+        raise AssertionError("cascade needs one zero fewer than poles (strictly proper)")
+    n = len(p)
+    a = np.zeros((n, n))
+    b = np.zeros((n, 1))
+    a[0, 0] = -p[0]
+    b[0, 0] = p[0]
+    y = np.zeros(n)
+    y[0] = 1.0
+    for k in range(1, n):
+        # x_k' = p_k (y_k-1 - x_k); y_k = (p_k/z) y_k-1 + (1 - p_k/z) x_k
+        a[k] += p[k] * y
+        a[k, k] = -p[k]
+        y = (p[k] / z[k - 1]) * y
+        y[k] += 1.0 - p[k] / z[k - 1]
+    return a / scale_m, b / scale_m, y[None, :]
+
+
 def _with_rate(a: np.ndarray, b: np.ndarray, c: np.ndarray, tau_m: float, sign: float
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Append rate = sign * D/(1 + tau D) * y to the single-output system (a, b, c), as
@@ -308,6 +336,12 @@ class ContinuousTurbulence:
         self._z: np.ndarray | None = None
         self._dx: float | None = None
 
+    @staticmethod
+    def _chain(form: tuple[tuple[float, ...], tuple[float, ...]], scale_m: float
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(A, B, C) in distance of a unit shaping filter given as class data."""
+        return _realise(*form, scale_m)
+
     # -- configuration -------------------------------------------------------------------
     @property
     def params(self) -> TurbulenceParams:
@@ -338,12 +372,12 @@ class ContinuousTurbulence:
         # (A, B, C, output rows, gains): unit-gain filters, the gain on the outputs, so that
         # the state and A stay O(1) in 1/L and 1/tau.
         chains = []
-        a, bb, c = _realise(*self._U, p.L_u_m)
+        a, bb, c = self._chain(self._U, p.L_u_m)
         chains.append((a, bb, c, (0,), (p.sigma_u_mps * math.sqrt(2.0 * p.L_u_m / math.pi),)))
         for row, rate_row, sig, ell, tau, sign in (
                 (1, 5, p.sigma_v_mps, p.L_v_m, 3.0 * b / math.pi, +1.0),
                 (2, 4, p.sigma_w_mps, p.L_w_m, 4.0 * b / math.pi, -1.0)):
-            a, bb, c = _realise(*self._VW, ell)
+            a, bb, c = self._chain(self._VW, ell)
             gain = sig * math.sqrt(ell / math.pi)
             if self.angular:
                 chains.append((*_with_rate(a, bb, c, tau, sign), (row, rate_row), (gain, gain)))
@@ -488,12 +522,59 @@ class Dryden(ContinuousTurbulence):
 
 
 class VonKarman(ContinuousTurbulence):
-    """Von Karman turbulence through the MIL-HDBK-1797 rational approximations (module
-    docstring; valid to ~5 % for L Omega <= 10)."""
+    """Von Karman turbulence through rational fits of the MIL-F-8785C forms over
+    1e-3 <= L Omega <= 1e5 (module docstring: within 0.06 dB there)."""
 
     model = "von_karman"
-    _U = ((1.0, 0.25), (1.0, 1.357, 0.1987))
-    _VW = ((1.0, 2.7478, 0.3398), (1.0, 2.9958, 1.9754, 0.1539))
+    # (poles, zeros) of the unit filters in s = L d/dx (VK_FITS in the module docstring).
+    _U = ((0.806104, 2.87435, 14.6902, 76.7501, 401.387, 2099.65, 11030.2, 64180.3),
+          (2.21652, 11.1584, 58.2563, 304.658, 1593.53, 8356.2, 46493.7))
+    _VW = ((0.569739, 1.08497, 5.14732, 24.5548, 117.476, 562.168, 2690.99, 12953.1,
+            69909.7),
+           (0.427305, 3.97161, 18.9183, 90.497, 433.056, 2072.71, 9954.2, 51166.9))
+
+    _MODAL_MAX_COND: ClassVar[float] = 1e8
+
+    @staticmethod
+    def _chain(form: tuple[tuple[float, ...], tuple[float, ...]], scale_m: float
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return _cascade(*form, scale_m)
+
+    def _build(self, p: TurbulenceParams) -> None:
+        super()._build(p)
+        # Modal form for the per-step discretisation: A's poles are real and distinct (the
+        # cascade's and the rate lags), so A = V diag(lam) V^-1, Phi = V diag(e^lam dx)
+        # V^-1 and, in modal coordinates, Qd_ij = pi G_ij (e^((lam_i+lam_j) dx) - 1)
+        # / (lam_i + lam_j) with G = (V^-1 B)(V^-1 B)^T: no matrix exponential and no
+        # eigendecomposition per step (fast poles make |A dx| >> 1 in flight). Should two
+        # poles nearly coincide (V ill-conditioned), the exact general path is kept.
+        lam, vec = np.linalg.eig(self._A)
+        self._modal = None
+        if np.all(np.abs(lam.imag) == 0.0) and np.linalg.cond(vec) < self._MODAL_MAX_COND:
+            lam, vec = lam.real, vec.real
+            vinv = np.linalg.inv(vec)
+            bt = vinv @ self._B
+            ssum = lam[:, None] + lam[None, :]
+            self._modal = (lam, vec, vinv, math.pi * (bt @ bt.T), ssum)
+
+    def _discretise(self, dx: float) -> None:
+        if self._modal is None:
+            super()._discretise(dx)
+            return
+        lam, vec, vinv, g, ssum = self._modal
+        self._Phi = (vec * np.exp(lam * dx)) @ vinv
+        qm = g * (np.expm1(ssum * dx) / ssum)
+        # Pivoted Cholesky: the slow modes' increments are nearly collinear over a short
+        # step (qm is semi-definite to rounding); dpstrf stops at its numerical rank.
+        c, piv, rank, info = _dpstrf(qm, lower=1)
+        if info < 0:
+            raise RuntimeError(f"pivoted Cholesky failed (info {info})")
+        low = np.tril(c)
+        low[:, rank:] = 0.0
+        w = np.zeros_like(low)
+        w[piv - 1] = low
+        self._W = vec @ w
+        self._dx = dx
 
     def spectrum(self, omega_radps: np.ndarray, airspeed_mps: float) -> np.ndarray:
         return von_karman_psd(omega_radps, airspeed_mps, self.params, self.span_m)
