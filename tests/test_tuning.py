@@ -193,3 +193,25 @@ def test_tuning_bounds_default_to_the_loop_and_accept_the_thesis_or_numbers():
         tuning_config("elevator", "pid")
     with pytest.raises(ValueError, match="unknown controller 'lqr'; valid: pid, fuzzy-pid"):
         tuning_config("pitch", "lqr")
+
+
+def test_a_controller_kind_is_one_registration(monkeypatch):
+    """A new controller kind is one factory and one register_controller line: the spec
+    validates against the registry and builds through it; a kind cannot be registered
+    twice; the built-in kinds build the classes they name."""
+    from jsbcub import axes
+    from jsbcub.controllers.fuzzy_pid import FuzzyPID
+    from jsbcub.controllers.pid import PID
+    monkeypatch.setattr(axes, "CONTROLLER_BUILDERS", dict(axes.CONTROLLER_BUILDERS))
+    with pytest.raises(ValueError, match="unknown controller 'p-only'"):
+        axes.ControllerSpec("x", "p-only", -1.0, 0.0, 0.0)
+    axes.register_controller("p-only", lambda spec, axis: PID(spec.kp, lo=-axis.limit_rad,
+                                                               hi=axis.limit_rad))
+    c = axes.ControllerSpec("x", "p-only", -2.0, 0.0, 0.0).build(AXES["pitch"])
+    assert isinstance(c, PID) and c.kp == pytest.approx(-2.0, abs=0) and c.ki == 0.0
+    with pytest.raises(ValueError, match="registered already"):
+        axes.register_controller("pid", lambda spec, axis: None)
+    ax = AXES["roll"]
+    assert isinstance(axes.ControllerSpec("a", "pid", -1.0, -1.0, -0.1).build(ax), PID)
+    assert isinstance(axes.ControllerSpec("b", "fuzzy-pid", -1.0, -1.0, -0.1).build(ax),
+                      FuzzyPID)

@@ -57,13 +57,16 @@ __all__ = ["AXES", "Axis", "AxisLoop", "ControllerSpec", "AxisFlight",
            "step_reference", "doublet_reference", "evaluate_controller", "TUNED_DIR",
            "load_tuned", "classic_spec", "thesis_specs", "comparison_specs",
            "CONTROLLER_KINDS", "default_fuzzy_scaling", "design_axis_pid", "get_axis",
-           "gains_from_genes", "genes_from_gains"]
+           "gains_from_genes", "genes_from_gains", "CONTROLLER_BUILDERS",
+           "register_controller"]
 
 STEP_RAD = 0.087
 STEP_S = 4.0
 DOUBLET_RAD = math.radians(5.0)
 DOUBLET_S = 6.0
-CONTROLLER_KINDS = ("pid", "fuzzy-pid")
+# Controller kinds by name: kind -> factory(spec, axis) -> an object with update(reference,
+# measurement, dt) and reset(). A new kind is one function and one register_controller line.
+CONTROLLER_BUILDERS: dict[str, Callable[[Any, Any], Any]] = {}
 DERIVATIVE_N = 50.0        # derivative filter N (rad/s) of every PID and fuzzy PID here
 TUNED_DIR = _at_import("controllers", "tuned")     # jsbcub.resources
 
@@ -126,7 +129,7 @@ def default_fuzzy_scaling(axis: Axis) -> tuple[float, float]:
 class ControllerSpec:
     """A controller for one axis, in the airframe's sign (stabilising gains negative, see
     the module docstring): `kind` "pid" or "fuzzy-pid", base gains, setpoint weight b
-    (2-DOF PID; 1 = classic), fuzzy scaling k1/k2."""
+    (2-DOF PID; 1 = classic), fuzzy scaling k1/k2. Kinds: :data:`CONTROLLER_BUILDERS`."""
 
     label: str
     kind: str
@@ -139,25 +142,51 @@ class ControllerSpec:
     source: str = ""
 
     def __post_init__(self) -> None:
-        if self.kind not in CONTROLLER_KINDS:
+        if self.kind not in CONTROLLER_BUILDERS:
             raise ValueError(f"unknown controller {self.kind!r}; valid: "
-                             f"{', '.join(CONTROLLER_KINDS)}")
+                             f"{', '.join(CONTROLLER_BUILDERS)}")
         for k in ("kp", "ki", "kd", "b"):
             if not math.isfinite(getattr(self, k)):
                 raise ValueError(f"controller {self.label!r}: {k} must be finite")
 
-    def build(self, axis: Axis) -> PID | FuzzyPID:
-        lim = axis.limit_rad
-        if self.kind == "pid":
-            return PID(self.kp, self.ki, self.kd, n=DERIVATIVE_N, lo=-lim, hi=lim,
-                       derivative_on="measurement", b=self.b)
-        k1, k2 = default_fuzzy_scaling(axis)
-        return FuzzyPID(self.kp, self.ki, self.kd, self.k1 or k1, self.k2 or k2,
-                        n=DERIVATIVE_N, lo=-lim, hi=lim, b=self.b)
+    def build(self, axis: Axis) -> Any:
+        """The controller object of this spec on `axis` (its kind's registered factory)."""
+        return CONTROLLER_BUILDERS[self.kind](self, axis)
 
     def to_dict(self) -> dict[str, Any]:
         return {k: getattr(self, k) for k in ("label", "kind", "kp", "ki", "kd", "b", "k1",
                                              "k2", "source")}
+
+
+def register_controller(kind: str, factory: Callable[[ControllerSpec, Axis], Any] | None = None
+                        ) -> Any:
+    """Register controller `kind` (also usable as a decorator): `factory(spec, axis)` builds
+    it with the spec's gains, limited to the axis's surface travel."""
+    def add(f: Callable[[ControllerSpec, Axis], Any]) -> Callable[[ControllerSpec, Axis], Any]:
+        if kind in CONTROLLER_BUILDERS:
+            raise ValueError(f"controller kind {kind!r} is registered already")
+        CONTROLLER_BUILDERS[kind] = f
+        return f
+    return add if factory is None else add(factory)
+
+
+@register_controller("pid")
+def _pid(spec: ControllerSpec, axis: Axis) -> PID:
+    lim = axis.limit_rad
+    return PID(spec.kp, spec.ki, spec.kd, n=DERIVATIVE_N, lo=-lim, hi=lim,
+               derivative_on="measurement", b=spec.b)
+
+
+@register_controller("fuzzy-pid")
+def _fuzzy_pid(spec: ControllerSpec, axis: Axis) -> FuzzyPID:
+    lim = axis.limit_rad
+    k1, k2 = default_fuzzy_scaling(axis)
+    return FuzzyPID(spec.kp, spec.ki, spec.kd, spec.k1 or k1, spec.k2 or k2,
+                    n=DERIVATIVE_N, lo=-lim, hi=lim, b=spec.b)
+
+
+#: The kinds registered when the module loads (the command line's choices).
+CONTROLLER_KINDS = tuple(CONTROLLER_BUILDERS)
 
 
 class AxisLoop(Loop):
