@@ -301,5 +301,5 @@ def test_file_with_duplicate_field_is_rejected(small_fit, tmp_path):
     text = model.save(tmp_path / "m.json").read_text()
     bad = text.replace('"order": 1,', '"order": 1,\n  "order": 0,', 1)
     (tmp_path / "bad.json").write_text(bad)
-    with pytest.raises(ValueError, match="duplicate field 'order'"):
+    with pytest.raises(ValueError, match="duplicate key 'order'"):
         ANFIS.load(tmp_path / "bad.json")

@@ -41,10 +41,8 @@ __all__ = ["Target", "TARGETS", "Difference", "TargetResult", "compare_files", "
 # change on every run and are not compared. Everything else in provenance (seeds, budgets,
 # the GA configuration, training results) is part of the artifact.
 VOLATILE_PROVENANCE_KEYS = frozenset({
-    "date", "created", "created_utc", "git", "git_commit", "git_dirty", "dirty", "versions",
-    "command", "command_line", "argv", "cwd", "host", "python", "jsbcub", "jsbsim", "numpy",
-    "scipy", "control", "scikit-fuzzy", "matplotlib", "wall_s", "wall_s_this_session",
-    "run_dir", "workers", "backend", "platform",
+    "date", "git", "versions", "platform", "command", "jsbcub",    # jsbcub.provenance
+    "wall_s", "wall_s_this_session", "run_dir", "workers", "backend",   # how a run ran
 })
 
 

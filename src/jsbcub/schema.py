@@ -47,7 +47,7 @@ from .errors import InputError
 __all__ = ["LIMITS", "validate", "read_json", "read_toml", "format_error", "ScenarioFile",
            "EnvironmentTable", "GainFile", "TunedFile", "ScheduleFile", "AnfisControllerFile",
            "AnfisModelDoc", "FuzzyRulesFile", "CoefficientsFile", "CheckpointFile",
-           "SLUG_PATTERN", "check_slug", "GAIN_KEYS"]
+           "SLUG_PATTERN", "check_slug", "GAIN_KEYS", "unique_keys"]
 
 LIMITS: Mapping[str, Any] = {
     # the trim's envelope, the same on the command line (jsbcub.cli.args) and in the trim
@@ -742,23 +742,24 @@ def read_toml(path: Path | str, what: str = "TOML file") -> dict[str, Any]:
         raise InputError(f"{p}: nested too deeply; valid: {_a(what)}") from None
 
 
+def unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """json's object_pairs_hook that refuses a duplicate key (json keeps the last one)."""
+    out: dict[str, Any] = {}
+    for k, v in pairs:
+        if k in out:
+            raise ValueError(f"duplicate key {k!r}")
+        out[k] = v
+    return out
+
+
 def read_json(path: Path | str, what: str = "JSON file") -> Any:
     """The parsed JSON file at `path` (duplicate keys refused); InputError if it is
     missing, not a file, too large or not JSON. NaN and Infinity literals are read as
     floats so that the schema refuses them naming their key path."""
     import json
     p = _checked_file(path, what)
-
-    def pairs(items: list[tuple[str, Any]]) -> dict[str, Any]:
-        out: dict[str, Any] = {}
-        for k, v in items:
-            if k in out:
-                raise ValueError(f"duplicate key {k!r}")
-            out[k] = v
-        return out
-
     try:
-        return json.loads(_read_bytes(p, what).decode("utf-8"), object_pairs_hook=pairs)
+        return json.loads(_read_bytes(p, what).decode("utf-8"), object_pairs_hook=unique_keys)
     except UnicodeDecodeError as exc:
         raise InputError(f"{p}: not UTF-8 text ({exc.reason} at byte {exc.start}); valid: a "
                          f"UTF-8 {what}") from None

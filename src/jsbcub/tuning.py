@@ -110,12 +110,6 @@ def _operator_sets() -> Mapping[str, tuple]:
     return {"thesis": (OperatorSpec("unifMutation", 8),), "gaot": GAOT_DEFAULT_MUTATIONS}
 
 
-def _git_rev() -> str:
-    """The source tree's commit (jsbcub.provenance.git_info), "unknown" outside a checkout."""
-    from .provenance import git_info
-    return str(git_info()["commit"])
-
-
 def installed_tuned_dir() -> Path:
     """The tuned-controller folder `--install` writes (controllers/tuned of the data root)."""
     try:

@@ -58,6 +58,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..io import write_json
+from ..schema import unique_keys
 
 __all__ = [
     "ANFIS",
@@ -513,7 +514,7 @@ class ANFIS:
         text = Path(os.fspath(path)).read_text()
         try:
             doc = json.loads(text, parse_constant=_reject_constant,
-                             object_pairs_hook=_unique_keys)
+                             object_pairs_hook=unique_keys)
         except json.JSONDecodeError as exc:
             raise ValueError(f"{path}: not valid JSON: {exc}") from exc
         return cls.from_dict(doc)
@@ -602,15 +603,6 @@ class ANFIS:
 
 
 # ----------------------------------------------------------------------- helpers
-def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for k, v in pairs:
-        if k in out:
-            raise ValueError(f"duplicate field '{k}' in an ANFIS file")
-        out[k] = v
-    return out
-
-
 def _reject_constant(name: str) -> None:
     raise ValueError(f"non-finite number {name} in an ANFIS file")
 

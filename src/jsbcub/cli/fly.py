@@ -61,7 +61,8 @@ def add_parsers(sub: Any) -> None:
                     "Trims, flies the scenario's autopilot and commands, prints the tracking "
                     "metrics; writes flight.csv, flight.png, metrics.json and provenance.json into "
                     "exactly --out.")
-    sp.add_argument("scenario", help="scenario TOML file")
+    sp.add_argument("scenario", help="a scenario TOML file, or the name of a bundled one "
+                    "(e.g. pitch_step; see scripts/scenarios/)")
     sp.add_argument("--out", default=None,
                     help="output folder, exactly (default out/fly/SCENARIO_NAME; '' for "
                          "no files)")
