@@ -75,3 +75,51 @@ def test_divergence_is_reported_with_time_and_state(fresh_sim):
     s.fdm.run_ic()
     with pytest.raises(SimulationDiverged, match=r"t = .* non-finite"):
         s.step(2)
+
+
+def _properties(sim) -> dict[str, float]:
+    out = {}
+    for line in sim.fdm.query_property_catalog("").splitlines():
+        name = line.split(" ")[0]
+        out[name] = sim.fdm.get_property_value(name)
+    return out
+
+
+# not reset (Simulator.reset): the frame counter, the piston engine's oil temperature and
+# pressure (they act on nothing), and the gear's side-friction scratch values
+_NOT_RESET = ("simulation/frame", "propulsion/engine/oil-", "side_friction_coeff")
+
+
+def test_a_reset_instance_is_a_new_one_bit_for_bit():
+    """After flights with JSBSim's turbulence, a wind, commands, and Monte Carlo-style
+    parameter changes, reset() leaves every property as in a new Simulator once both are
+    put at the same state, and the next flight is the same bits."""
+    from jsbcub.kernel import start_at
+    from jsbcub.trim import trim
+    ref = Simulator()
+    tr = trim(ref, airspeed=15.0, altitude=150.0)
+    used = Simulator()
+    for k in range(2):
+        start_at(used, tr.state, tr.inputs)
+        used.set_inputs((0.1, 0.05 * (k + 1), 0.02, -0.01))
+        used.step(200)
+        used.set_jsbsim_turbulence("milspec", 5.0, 3, seed=4 + k)
+        used.set_wind_ned((3.0, 1.0, 0.5))
+        used.set_gust_rates((0.01, 0.02, 0.0))
+        used.step(100)
+        used["fcs/servo-bandwidth-rad_sec"] = 8.0
+        used["aero/param/Cmq"] = -10.0
+        used.reset()
+    new = Simulator()
+    for sim in (new, used):
+        start_at(sim, tr.state, tr.inputs)
+    a, b = _properties(new), _properties(used)
+    differ = [k for k in a if not any(s in k for s in _NOT_RESET)
+              and float(a[k]).hex() != float(b[k]).hex()]       # the same bits
+    assert differ == []
+    xs = []
+    for sim in (new, used):
+        sim.set_inputs((0.0, 0.03, 0.0, 0.0))
+        xs.append(np.array([sim.step() for _ in range(300)]))
+    assert np.ptp(xs[0][:, 7]) > 1e-3                  # a real response was compared
+    assert [v.hex() for v in xs[0].ravel()] == [v.hex() for v in xs[1].ravel()]

@@ -83,6 +83,19 @@ _POS = ("fcs/throttle-pos-norm", "fcs/elevator-pos-rad", "fcs/aileron-pos-rad",
         "fcs/rudder-pos-rad")
 
 
+RESET_IC_FILE = "reset_ic.xml"       # in the aircraft folder's root (Simulator.reset)
+# restored by Simulator.reset: every property under these prefixes, and these
+_RESET_PREFIXES = ("atmosphere/wind-", "atmosphere/ext/", "atmosphere/turbulence/",
+                   "aero/param/")
+_RESET_PROPERTIES = frozenset({
+    "atmosphere/turb-type", "atmosphere/randomseed", "atmosphere/psiw-rad",
+    "position/terrain-elevation-asl-ft", "fcs/throttle-cmd-norm", "fcs/elevator-cmd-rad",
+    "fcs/aileron-cmd-rad", "fcs/rudder-cmd-rad", "fcs/throttle-trim-norm",
+    "fcs/elevator-trim-rad", "fcs/aileron-trim-rad", "fcs/rudder-trim-rad",
+    "fcs/servo-bandwidth-rad_sec", "propulsion/tank/contents-lbs", "metrics/aero-rp-x-in",
+    "aero/alphadot-prev-rad_sec", "fcs/alphadot-prev", "ap/enabled"})
+
+
 class UnknownPropertyError(KeyError):
     """A JSBSim property name that the loaded model does not define."""
 
@@ -217,6 +230,38 @@ class Simulator:
         self._ic["u-fps"].set_double_value(15.0 / FT)
         fdm.run_ic()
         self["propulsion/set-running"] = -1.0
+        # what a flight or a Monte Carlo sample may change, as loaded (reset() restores it)
+        self._reset_ic = str(aircraft_dir() / RESET_IC_FILE)
+        self._as_loaded = {name: self._pm.get_node(name).get_double_value()
+                           for name in sorted(self._catalog)
+                           if name.startswith(_RESET_PREFIXES) or name in _RESET_PROPERTIES}
+        self.reset()
+
+    def reset(self) -> None:
+        """Put this instance back where a new one starts, exactly: a reused instance then
+        flies bit for bit as a new Simulator with the same arguments would
+        (tests/test_sim.py). Restores the properties flights and Monte Carlo samples set
+        (winds, gust rates, JSBSim's turbulence, commands and trims, mass, CG, servo
+        bandwidth, aerodynamic parameters) to their values as loaded, clears JSBSim's
+        initial-condition object (aircraft/reset_ic.xml: its history of earlier settings
+        would otherwise leave roundoff in the next start), puts the aircraft at the start
+        point and restarts the engine. The integrator choice is kept. Not reset: the
+        piston engine's oil temperature and pressure, which act on nothing."""
+        fdm = self.fdm
+        for name, val in self._as_loaded.items():
+            self._pm.get_node(name).set_double_value(val)
+        with _QuietStdout():
+            if not fdm.load_ic(self._reset_ic, False):
+                raise RuntimeError(f"JSBSim could not load {self._reset_ic}")
+        self["ic/terrain-elevation-ft"] = self.ground_m / FT
+        self._ic["lat-geod-rad"].set_double_value(self._lat0)
+        self._ic["long-gc-rad"].set_double_value(self._lon0)
+        self._ic["h-sl-ft"].set_double_value(150.0 / FT)
+        self._ic["u-fps"].set_double_value(15.0 / FT)
+        fdm.set_sim_time(0.0)
+        fdm.run_ic()
+        self["propulsion/set-running"] = -1.0
+        self._last = None
 
     # -- properties ---------------------------------------------------------------------
     def node(self, name: str) -> Any:
