@@ -8,13 +8,15 @@ trim_s, linearize_s: wall time of `trim` at 15 m/s, 150 m and of the full 12-sta
           linearization (32 evaluations with a settled engine) (target: sum < 0.3 s)
 loop_pid_ratio, loop_fuzzy_ratio: bare JSBSim time (960 `fdm.run()` from the pitch trim,
           the 4 s step at 1/240 s) over the time of one evaluation of the GA's pitch
-          objective (`AxisCost("pitch", kind)(genes)`: a fresh JSBSim instance put at the
-          trim, as every evaluation pays, and the 960 closed-loop steps) with a PID / the
-          fuzzy PID, interleaved with the bare runs; target >= 0.5.
-          instance_s: the fresh instance alone (Simulator() and start_at), the part of
-          the objective that is not the step loop. loop_{pid,fuzzy}_reuse_ratio: the same
-          with AxisCost(reuse_instance=True), the option that flies one reused instance
-          (not bit-identical: within 1e-9, tests/test_fast_loop.py).
+          objective as the GA flies it (`AxisCost("pitch", kind)(genes)`: the process's
+          one JSBSim instance reset exactly to a new one's start and put at the trim,
+          then the 960 closed-loop steps; the PID's loops inside JSBSim, jsbcub.native,
+          the fuzzy PID's in Python) with a PID / the fuzzy PID, interleaved with the
+          bare runs; target >= 0.5. instance_s: a new instance (Simulator() and
+          start_at), what every evaluation paid before the exact reset.
+          loop_pid_before_ratio, loop_fuzzy_before_ratio: the same objectives flown as
+          before (a new instance per evaluation, every loop in Python:
+          AxisCost(reuse_instance=False, native=False)); the same costs bit for bit.
 tune_pitch_pid_s, tune_pitch_fuzzy_s: wall time of the thesis-sized tuning run (pop 80,
           220 generations, 2 worker processes, seed 0) of the pitch loop (jsbcub.tuning.
           run_tuning: GA, verification flights, files), measured on --tune-fraction of the
@@ -119,25 +121,26 @@ def main() -> None:
         print(f"trim                     {t_trim * 1e3:>12.1f} ms")
         print(f"linearize (12 states)    {t_lin * 1e3:>12.1f} ms")
         print(f"trim + linearize         {(t_trim + t_lin) * 1e3:>12.1f} ms  (target < 300 ms)")
-        for k in ("loop_pid_ratio", "loop_fuzzy_ratio", "loop_pid_reuse_ratio",
-                  "loop_fuzzy_reuse_ratio", "bare_960_s", "objective_pid_s",
+        for k in ("loop_pid_ratio", "loop_fuzzy_ratio", "loop_pid_before_ratio",
+                  "loop_fuzzy_before_ratio", "bare_960_s", "objective_pid_s",
                   "objective_fuzzy_s", "instance_s", "scenario_flights_per_s",
                   "tune_pitch_pid_s", "tune_pitch_fuzzy_s", "tune_fraction", "load_avg_1min"):
             print(f"{k:<24} {out[k]!r:>12}")
 
 
-def loop_ratios(repeat: int) -> dict[str, float]:
+def loop_ratios(repeat: int) -> dict[str, float | None]:
     """Bare 960 fdm.run() from the pitch trim against one GA pitch objective evaluation
-    (PID, fuzzy PID), interleaved, best of `repeat`."""
+    (PID, fuzzy PID) as the GA flies it, and as the landed code of issue 13 flew it (a new
+    instance per evaluation, the PID's loops in Python), interleaved, best of `repeat`."""
     fl = _flight(15.0, 150.0, "classical")
     tr = fl.trim
     k1, k2 = default_fuzzy_scaling(AXES["pitch"])
     pid, fuzzy = AxisCost("pitch", "pid"), AxisCost("pitch", "fuzzy-pid", k1=k1, k2=k2)
     try:
-        pid_r = AxisCost("pitch", "pid", reuse_instance=True)
-        fuzzy_r = AxisCost("pitch", "fuzzy-pid", k1=k1, k2=k2, reuse_instance=True)
-    except TypeError:                   # code without the option (a "before" run)
-        pid_r = fuzzy_r = None
+        pid_old = AxisCost("pitch", "pid", reuse_instance=False, native=False)
+        fuzzy_old = AxisCost("pitch", "fuzzy-pid", k1=k1, k2=k2, reuse_instance=False)
+    except TypeError:                   # code without the options (a "before" run)
+        pid_old = fuzzy_old = None
     steps = int(round(4.0 / fl.sim.dt))
 
     def bare() -> float:
@@ -157,23 +160,23 @@ def loop_ratios(repeat: int) -> dict[str, float]:
     def instance() -> None:
         start_at(Simulator(), tr.state, tr.inputs)
 
-    pid(GENES), fuzzy(GENES)                  # warm: surfaces, gains, trim built
-    tb = tp = tf = ti = tpr = tfr = float("inf")
+    pid(GENES), fuzzy(GENES)                  # warm: surfaces, gains, trim, instance built
+    tb = tp = tf = ti = tpo = tfo = float("inf")
     for _ in range(max(repeat, 3)):
         tb = min(tb, bare())
         tp = min(tp, timed(lambda: pid(GENES)))
         tb = min(tb, bare())
         tf = min(tf, timed(lambda: fuzzy(GENES)))
         ti = min(ti, timed(instance))
-        if pid_r is not None:
+        if pid_old is not None:
             tb = min(tb, bare())
-            tpr = min(tpr, timed(lambda: pid_r(GENES)))
-            tfr = min(tfr, timed(lambda: fuzzy_r(GENES)))
-    reuse = pid_r is not None
+            tpo = min(tpo, timed(lambda: pid_old(GENES)))
+            tfo = min(tfo, timed(lambda: fuzzy_old(GENES)))
+    old = pid_old is not None
     return {"loop_pid_ratio": tb / tp, "loop_fuzzy_ratio": tb / tf, "bare_960_s": tb,
             "objective_pid_s": tp, "objective_fuzzy_s": tf, "instance_s": ti,
-            "loop_pid_reuse_ratio": tb / tpr if reuse else None,
-            "loop_fuzzy_reuse_ratio": tb / tfr if reuse else None}
+            "loop_pid_before_ratio": tb / tpo if old else None,
+            "loop_fuzzy_before_ratio": tb / tfo if old else None}
 
 
 def scenario_speed(repeat: int) -> dict[str, float]:

@@ -235,30 +235,29 @@ def test_scenario_flight_log_bit_identical(request):
     assert abs(a.signal("psi_rad")[-1] - math.pi / 2) < 0.05   # the turn was flown
 
 
-def test_reused_instance_flies_within_tolerance_of_fresh():
-    """The option AxisFlight.fly(reuse_instance=True) / AxisCost(reuse_instance=True): one
-    instance put back at the trim for every flight. Not bit-identical (engine RPM settling
-    and the initial-condition object keep a history); the stated tolerance: the response
-    within 1e-9 rad of a fresh instance's, the GA cost within 1e-9 relative, also after a
-    turbulent flight and a flight of another controller on the same instance."""
+def test_reused_instance_flies_bit_for_bit_as_a_new_one():
+    """AxisFlight's default: one instance reset (Simulator.reset) for every flight. The
+    same bits as a new instance per flight (reuse_instance=False), also after a turbulent
+    flight and a flight of another controller on the same instance; the GA cost too."""
     from jsbcub.axes import AXES, ControllerSpec, _flight
     from jsbcub.tuning import AxisCost
     fl = _flight(15.0, 150.0, "classical")
     ax = AXES["pitch"]
     pid = ControllerSpec("a", "pid", -20.0, -60.0, -1.5)
     fz = ControllerSpec("b", "fuzzy-pid", -20.0, -60.0, -1.5, k1=1 / 0.087, k2=1.0)
-    fresh = [fl.fly(ax, s, "step") for s in (pid, fz)]
-    fresh_turb = fl.fly(ax, pid, "doublet", turbulence_seed=4)
-    reused_turb = fl.fly(ax, pid, "doublet", turbulence_seed=4, reuse_instance=True)
-    reused = [fl.fly(ax, s, "step", reuse_instance=True) for s in (pid, fz)]
+    fresh = [fl.fly(ax, s, "step", reuse_instance=False) for s in (pid, fz)]
+    fresh_turb = fl.fly(ax, pid, "doublet", turbulence_seed=4, reuse_instance=False)
+    reused_turb = fl.fly(ax, pid, "doublet", turbulence_seed=4)
+    reused = [fl.fly(ax, s, "step") for s in (pid, fz)]
     for a, b in zip(fresh + [fresh_turb], reused + [reused_turb], strict=True):
         assert not a["diverged"] and not b["diverged"]
-        assert np.max(np.abs(a["signal"] - b["signal"])) < 1e-9
+        assert hexes(a["signal"]) == hexes(b["signal"])
         assert np.ptp(a["signal"]) > 0.05            # a real response was compared
     genes = np.array([30.0, 90.0, 2.0])
-    c_fresh = AxisCost("pitch", "pid")(genes)
-    c_reuse = AxisCost("pitch", "pid", reuse_instance=True)(genes)
-    assert c_reuse == pytest.approx(c_fresh, rel=1e-9)
+    for kind in ("pid", "fuzzy-pid"):
+        c_fresh = AxisCost("pitch", kind, k1=12.0, k2=1.0, reuse_instance=False)(genes)
+        c_reuse = AxisCost("pitch", kind, k1=12.0, k2=1.0)(genes)
+        assert hexes([c_reuse]) == hexes([c_fresh])
 
 
 def test_property_catalog_cache_follows_the_aircraft_folder(tmp_path):

@@ -247,8 +247,10 @@ def test_the_ga_objective_is_a_kernel_flight_and_a_direct_call_gives_its_cost(
     )
     ax = AXES[axis]
     genes = np.array([2.0, 4.0, 0.1])
-    cost = AxisCost(axis)(genes)
+    cost = AxisCost(axis, native=False)(genes)       # the Python loops: a kernel flight
     assert len(kernel_calls) == 1 and kernel_calls[0]["divergence"] is STOP
+    # the default (pitch: the loops inside JSBSim, jsbcub.native) gives the same cost
+    assert AxisCost(axis)(genes) == pytest.approx(cost, **EXACT)
     tr = _flight(15.0, 150.0, "classical").trim
     sim = Simulator()
     start_at(sim, tr.state, tr.inputs)
@@ -266,7 +268,7 @@ def test_the_ga_objective_is_a_kernel_flight_and_a_direct_call_gives_its_cost(
     assert math.isfinite(cost) and cost == pytest.approx(direct, **EXACT)
     if turbulence_seed is not None:          # the comparison's turbulent flights too
         from jsbcub.tuning import AxisFlight
-        got = AxisFlight().fly(ax, spec, "step", turbulence_seed)
+        got = AxisFlight().fly(ax, spec, "step", turbulence_seed, native=False)
         sim = Simulator()
         start_at(sim, tr.state, tr.inputs)
         res = run_flight(sim, int(round(STEP_S / sim.dt)),
@@ -275,6 +277,8 @@ def test_the_ga_objective_is_a_kernel_flight_and_a_direct_call_gives_its_cost(
                          environment=turbulence_environment(turbulence_seed),
                          logger=SignalLog(ax.index, ax.signal, b), divergence=STOP)
         assert all(_same(res.log[k], got[k]) for k in ("t", "reference", "signal"))
+        nat = AxisFlight().fly(ax, spec, "step", turbulence_seed)     # inside JSBSim
+        assert all(_same(res.log[k], nat[k]) for k in ("t", "reference", "signal"))
 
 
 def _diverging_after(monkeypatch, t_s: float) -> None:
@@ -294,11 +298,11 @@ def test_a_diverged_ga_flight_stops_and_costs_the_worst_penalty(monkeypatch):
     from jsbcub.tuning import AXES, AxisCost, AxisFlight, classic_spec
     fl = AxisFlight()
     _diverging_after(monkeypatch, 0.2)
-    res = fl.fly(AXES["pitch"], classic_spec(AXES["pitch"]), "step")
+    res = fl.fly(AXES["pitch"], classic_spec(AXES["pitch"]), "step", native=False)
     assert res["diverged"] and len(res["t"]) == len(res["signal"]) > 1
     assert res["t"][-1] == pytest.approx(0.2, abs=2 * 1 / 240)
     assert np.all(np.isfinite(res["signal"]))
-    assert AxisCost("pitch")(np.array([2.0, 5.0, 0.1])) == math.inf
+    assert AxisCost("pitch", native=False)(np.array([2.0, 5.0, 0.1])) == math.inf
 
 
 def test_a_diverged_scenario_raises_naming_it_or_reports(monkeypatch):

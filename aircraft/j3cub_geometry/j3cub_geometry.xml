@@ -58,6 +58,7 @@
     </tank>
   </propulsion>
 
+  <system file="jsbcub_autopilot"/>
   <system file="j3cub_fcs"/>
   <system name="alphadot_history">
     <!-- alpha rate of the previous frame, for aero/alphadot-eff-rad_sec -->

@@ -345,6 +345,7 @@ def render_aircraft_xml(a: AirframeData, name: str = "j3cub",
     </tank>
   </propulsion>
 
+  <system file="jsbcub_autopilot"/>
   <system file="j3cub_fcs"/>
   <system name="alphadot_history">
     <!-- alpha rate of the previous frame, for aero/alphadot-eff-rad_sec -->

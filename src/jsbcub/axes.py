@@ -247,18 +247,13 @@ PROFILES: Mapping[str, tuple[Callable[[float], float], float]] = {
 class AxisFlight:
     """A trim point (straight and level, solved once) from which single-axis tests fly.
 
-    Every flight runs in a fresh JSBSim instance (6 ms) put at the trimmed state: a reused
-    instance would start the engine's RPM settling from the previous flight's RPM and differ
-    in the 11th digit, and bit-identical costs are what make every evaluation backend give
-    the same GA run. So a flight depends only on its arguments.
-
-    ``fly(..., reuse_instance=True)`` is the faster option (issue 13): one instance per
-    AxisFlight put back at the trim for every flight (winds, gust rates and JSBSim's
-    turbulence cleared, a diverged instance replaced), which saves the instance's
-    construction (about the time of the 960 steps themselves) but is not bit-identical to a
-    fresh instance: the engine's RPM settling starts from the previous flight's RPM and the
-    initial-condition object keeps its history (tests/test_fast_loop.py: responses within
-    1e-9 rad, costs within 1e-9 relative). Off by default."""
+    Every flight runs in this AxisFlight's one JSBSim instance, put back by
+    :meth:`jsbcub.sim.Simulator.reset` where a new instance starts (0.3 ms instead of the
+    3 ms of loading the aircraft) and then at the trimmed state. The reset is exact: a
+    flight flies bit for bit as in a new instance (tests/test_sim.py,
+    tests/test_fast_loop.py), so a flight depends only on its arguments and every
+    evaluation backend gives the same GA run. ``reuse_instance=False`` flies a new
+    instance instead (the reference; an instance that diverged is replaced anyway)."""
 
     def __init__(self, airspeed: float = 15.0, altitude: float = 150.0,
                  gains: str = "classical", aircraft: str = "j3cub") -> None:
@@ -270,17 +265,23 @@ class AxisFlight:
         self.trim = trim(self.sim, airspeed=airspeed, altitude=altitude)
         self.gains = gains
         self._gains = load_gains(gains)     # read once: every GA evaluation builds loops
-        self._reused: Any = None            # the instance of reuse_instance=True flights
+        self._reused: Any = None            # the instance every flight resets and flies
 
     def fly(self, axis: Axis, spec: ControllerSpec | Loop, profile: str = "step",
             turbulence_seed: int | None = None, duration_s: float | None = None,
-            reuse_instance: bool = False) -> dict[str, Any]:
+            reuse_instance: bool = True, native: bool = True) -> dict[str, Any]:
         """Fly `profile` ("step" or "doublet") with the controller `spec` (or a ready
         Loop) on `axis`. Returns t, reference and signal arrays (absolute, rad) and
         `diverged` (the flight stops at the first non-finite state; arrays up to there).
-        reuse_instance: fly this AxisFlight's one reused instance (class docstring)."""
+        reuse_instance: fly this AxisFlight's one instance, reset (class docstring);
+        False: a new instance (the same numbers).
+        native: fly the loops inside JSBSim where :mod:`jsbcub.native` has them (the step
+        on pitch with a PID: the same numbers as the Python loops, three times less Python
+        per step; there a flight stops at the first non-finite theta); False: always the
+        Python loops."""
         from .kernel import STOP, SignalLog, offset_references, run_flight, start_at
         from .kernel import turbulence_environment as turbulence
+        from .native import NativePitchFlight, available, supports
         from .sim import Simulator
         if profile not in PROFILES:
             raise ValueError(f"unknown test profile {profile!r}; valid: {', '.join(PROFILES)}")
@@ -293,10 +294,8 @@ class AxisFlight:
             sim = self._reused
             if sim is None:
                 sim = self._reused = Simulator(aircraft=self.aircraft)
-            else:        # what a flight leaves behind that start_at does not reset
-                sim.set_wind_ned((0.0, 0.0, 0.0))
-                sim.set_gust_rates((0.0, 0.0, 0.0))
-                sim.set_jsbsim_turbulence("none")
+            else:
+                sim.reset()
         else:
             sim = Simulator(aircraft=self.aircraft)
         loop = AxisLoop(axis, spec.build(axis)) if isinstance(spec, ControllerSpec) else spec
@@ -306,10 +305,22 @@ class AxisFlight:
                 "airspeed": tr.airspeed_mps, "altitude": tr.altitude_m, "heading":
                 float(tr.state[8]), "beta": 0.0}
         sig = axis.signal
-        res = run_flight(sim, int(round(dur / sim.dt)), loops=ap,
+        steps = int(round(dur / sim.dt))
+        env = None if turbulence_seed is None else turbulence(turbulence_seed)
+        if native and profile == "step" and available(sim) and supports(ap):
+            refs = offset_references(base, ((sig, ref_fn),))(0.0)
+            flight = NativePitchFlight(sim, ap, refs)
+            y, diverged = flight.fly(steps, env)
+            if diverged and reuse_instance:
+                self._reused = None
+            n = len(y) + 1
+            log = {"t": np.arange(n) * sim.dt, "reference": np.full(n, refs[sig]),
+                   "signal": np.array([float(flight.x0[axis.index])] + y)}
+            log["reference"][0] = base[sig]
+            return {**log, "diverged": diverged, "base": base[sig]}
+        res = run_flight(sim, steps, loops=ap,
                          references=offset_references(base, ((sig, ref_fn),)),
-                         environment=None if turbulence_seed is None else turbulence(
-                             turbulence_seed),
+                         environment=env,
                          logger=SignalLog(axis.index, sig, base[sig]), divergence=STOP)
         if res.diverged and reuse_instance:
             self._reused = None             # a non-finite instance is not flown again

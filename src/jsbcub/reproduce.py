@@ -265,7 +265,8 @@ TARGETS: tuple[Target, ...] = (
                              "{out}"),
            {f: f"aircraft/j3cub_geometry/{f}" for f in (
                "coefficients.toml", "j3cub_geometry.xml", "README.md", "vlm_results.json",
-               "Systems/j3cub_fcs.xml", "Engines/gas26cc.xml", "Engines/prop16x10.xml")},
+               "Systems/j3cub_fcs.xml", "Systems/jsbcub_autopilot.xml", "Engines/gas26cc.xml",
+               "Engines/prop16x10.xml")},
            "the geometry twin from geometry.toml and the committed AVL results (without "
            "--from-json the script re-runs AVL: pip install .[geometry])"),
     Target("aircraft_twins", ("{py}", "-m", "jsbcub", "aircraft-compare", "--out", "{out}"),

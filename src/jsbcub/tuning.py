@@ -75,9 +75,12 @@ class AxisCost:
     duration_s: float = STEP_S
     gains: str = "classical"
     aircraft: str = "j3cub"
-    reuse_instance: bool = False
-    """Fly every evaluation of this process in one reused JSBSim instance (AxisFlight:
-    faster, costs within 1e-9 relative of a fresh instance's, not bit-identical)."""
+    reuse_instance: bool = True
+    """Fly every evaluation of this process in one JSBSim instance, reset exactly to a new
+    one's start (AxisFlight); False: a new instance per evaluation (the same costs)."""
+    native: bool = True
+    """Fly the loops inside JSBSim where jsbcub.native has them (the pitch PID objective:
+    the same costs, bit for bit, as the Python loops; tests/test_native.py)."""
 
     def __post_init__(self) -> None:
         from .ga import get_cost_function
@@ -97,7 +100,7 @@ class AxisCost:
         ax = AXES[self.axis]
         res = _flight(self.airspeed, self.altitude, self.gains, self.aircraft).fly(
             ax, self.spec(x), "step", duration_s=self.duration_s,
-            reuse_instance=self.reuse_instance)
+            reuse_instance=self.reuse_instance, native=self.native)
         if res["diverged"]:
             return math.inf
         y = res["signal"]
