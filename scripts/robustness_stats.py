@@ -36,7 +36,6 @@ Usage: python scripts/robustness_stats.py [--out DIR] [--samples N] [--seed S] [
 from __future__ import annotations
 
 import dataclasses
-import math
 import resource
 import sys
 import time
