@@ -55,7 +55,7 @@ __all__ = ["AXES", "Axis", "AxisLoop", "ControllerSpec", "AxisCost", "AxisFlight
            "load_tuned", "classic_spec", "thesis_specs", "comparison_specs",
            "CONTROLLER_KINDS", "default_fuzzy_scaling", "LOOP_BOUNDS", "tuning_config",
            "run_tuning", "design_axis_pid", "make_axis_evaluator", "get_axis",
-           "gains_from_genes", "genes_from_gains"]
+           "gains_from_genes", "genes_from_gains", "robust_seeds", "MAX_ROBUST_SEEDS"]
 
 
 @dataclass(frozen=True)
@@ -81,12 +81,21 @@ class AxisCost:
     native: bool = True
     """Fly the loops inside JSBSim where jsbcub.native has them (the pitch PID objective:
     the same costs, bit for bit, as the Python loops; tests/test_native.py)."""
+    turbulence_seeds: tuple[int, ...] = ()
+    """The robust objective (issue 14 item 4): with seeds, the cost is the mean of the
+    single-condition costs over calm air and the step flown through moderate Dryden
+    turbulence of each seed (+inf if any diverges); () (default): calm air alone."""
 
     def __post_init__(self) -> None:
         from .ga import get_cost_function
         get_axis(self.axis)
         get_cost_function(self.objective)
         ControllerSpec("check", self.kind, 0.0, 0.0, 0.0)
+        seeds = tuple(self.turbulence_seeds)
+        if any(isinstance(s, bool) or not isinstance(s, int | np.integer) or s < 0
+               for s in seeds):
+            raise ValueError(f"turbulence_seeds {seeds!r}: valid: integers >= 0")
+        object.__setattr__(self, "turbulence_seeds", tuple(int(s) for s in seeds))
 
     def spec(self, x: Sequence[float]) -> ControllerSpec:
         """Genes (|Kp|, |Ki|, |Kd|), or (|Kp|, |Ki|, |Kd|, K1, K2) for a fuzzy PID that
@@ -96,11 +105,24 @@ class AxisCost:
                               k1=k1, k2=k2)
 
     def __call__(self, x: np.ndarray) -> float:
+        if not self.turbulence_seeds:
+            return self.cost_in(x, None)
+        costs = [self.cost_in(x, None)]
+        for s in self.turbulence_seeds:
+            if not math.isfinite(costs[-1]):
+                return math.inf
+            costs.append(self.cost_in(x, s))
+        c = math.fsum(costs) / len(costs)
+        return c if math.isfinite(c) else math.inf
+
+    def cost_in(self, x: np.ndarray, turbulence_seed: int | None = None) -> float:
+        """The single-condition cost: calm air (None) or moderate Dryden of that seed."""
         from .ga import get_cost_function
         ax = AXES[self.axis]
         res = _flight(self.airspeed, self.altitude, self.gains, self.aircraft).fly(
-            ax, self.spec(x), "step", duration_s=self.duration_s,
-            reuse_instance=self.reuse_instance, native=self.native)
+            ax, self.spec(x), "step", turbulence_seed=turbulence_seed,
+            duration_s=self.duration_s, reuse_instance=self.reuse_instance,
+            native=self.native)
         if res["diverged"]:
             return math.inf
         y = res["signal"]
@@ -109,6 +131,23 @@ class AxisCost:
         e = res["reference"] - y
         c = float(get_cost_function(self.objective)(res["t"], e, y - res["base"]))
         return c if math.isfinite(c) else math.inf
+
+
+MAX_ROBUST_SEEDS = 100
+"""Largest K of a robust tuning run (``jsbcub tune --robust K``)."""
+
+
+def robust_seeds(seed: int, k: int) -> tuple[int, ...]:
+    """The K turbulence seeds of a robust tuning run with GA seed `seed`: integers in
+    [1, 2^31 - 1) drawn from ``SeedSequence([seed, 14])`` (14: this issue; independent of
+    the GA's own stream and of the Monte Carlo's ``SeedSequence([seed, i])`` samples)."""
+    if isinstance(k, bool) or not isinstance(k, int) or not 0 <= k <= MAX_ROBUST_SEEDS:
+        from .errors import InputError
+        raise InputError(f"--robust {k!r}; valid: an integer in 0..{MAX_ROBUST_SEEDS}")
+    if k == 0:
+        return ()
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), 14]))
+    return tuple(int(v) for v in rng.integers(1, 2**31 - 1, size=k))
 
 
 def _operator_sets() -> Mapping[str, tuple]:
@@ -235,7 +274,7 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
                progress: bool = True, stop_after: int | None = None,
                scheduler_timeout_s: float = 10.0, tune_scaling: bool = False,
                install: bool = False, command: str | None = None,
-               aircraft: str = "j3cub") -> dict[str, Any]:
+               aircraft: str = "j3cub", robust: int = 0) -> dict[str, Any]:
     """GA-tune the (Kp, Ki, Kd) of a `kind` controller on `axis` on JSBSim, checkpointing
     every generation in `run_dir` (default ``runs/tune/<axis>_<kind>_seed<seed>``); with
     `resume` continue the run checkpointed there.
@@ -254,7 +293,12 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
     five-gene GA reaches calm-air ITAE 0.00181 (three genes 0.00234) with K2 at 4.97 s/rad,
     so that any error rate above 0.2 rad/s saturates the FIS input; in moderate turbulence
     the adaptation then chases the gusts (ITAE 0.153 against our classic PID's 0.022, seed
-    12). Tuned in calm air, the hand-set scaling is the robust choice."""
+    12). Tuned in calm air, the hand-set scaling is the robust choice.
+
+    robust: K > 0 tunes on the robust objective, the mean cost over calm air and K
+    moderate-Dryden seeds (:func:`robust_seeds` of `seed`; AxisCost.turbulence_seeds), each
+    evaluation K + 1 flights; the controller is labelled ``..._robust``. Not with
+    `install` (controllers/tuned/ holds the calm-air GA's controllers)."""
     import time
 
     from .ga import GeneticAlgorithm
@@ -264,8 +308,14 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
     cfg = tuning_config(axis, kind, pop=pop, gens=gens, seed=seed, objective=objective,
                         bounds=bounds, operators=operators, tune_scaling=tune_scaling)
     ax = AXES[axis]
+    seeds = robust_seeds(seed, robust)
+    if seeds and install:
+        from .errors import InputError
+        raise InputError("--install with --robust: controllers/tuned/ holds the calm-air "
+                         "GA's controllers; valid: --robust with --out DIR")
     k1, k2 = default_fuzzy_scaling(ax) if kind == "fuzzy-pid" else (None, None)
-    cost = AxisCost(axis, kind, objective, k1=k1, k2=k2, aircraft=aircraft)
+    cost = AxisCost(axis, kind, objective, k1=k1, k2=k2, aircraft=aircraft,
+                    turbulence_seeds=seeds)
     run_dir = Path(run_dir) if run_dir is not None else \
         Path("runs") / "tune" / f"{axis}_{kind}_seed{seed}"
     # what the checkpoint must have optimised to be resumed, beside the GA config
@@ -273,6 +323,8 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
                 "tune_scaling": bool(tune_scaling)}
     if aircraft != "j3cub":              # (records of j3cub runs keep their keys)
         run_info["aircraft"] = aircraft
+    if seeds:                            # (calm-air runs keep their keys)
+        run_info["turbulence_seeds"] = list(seeds)
     if resume:           # refused before any worker starts or any file is written
         from .ga import verify_checkpoint
         verify_checkpoint(run_dir, cfg, run_info)
@@ -301,9 +353,11 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
               zip(h.generation, h.evaluations, h.best_cost, h.mean_cost, strict=True)]
     if tune_scaling:
         k1, k2 = float(res.x[3]), float(res.x[4])
-    spec = ControllerSpec(f"{kind.replace('-', '_')}_ga" if kind == "fuzzy-pid" else "ga_pid",
-                          kind, *gains_from_genes(res.x), k1=k1, k2=k2,
-                          source=f"controllers/tuned/{axis}_{kind.replace('-', '_')}.json")
+    label = f"{kind.replace('-', '_')}_ga" if kind == "fuzzy-pid" else "ga_pid"
+    fname = f"{axis}_{kind.replace('-', '_')}.json"
+    spec = ControllerSpec(label + ("_robust" if seeds else ""), kind, *gains_from_genes(res.x),
+                          k1=k1, k2=k2, source=str(Path(out_dir) / fname) if seeds else
+                          f"controllers/tuned/{fname}")
     record: dict[str, Any] = {
         "controller": spec.to_dict(),
         "loop": axis,
@@ -319,7 +373,11 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
             "ga_config": cfg.to_dict(),
             "budget": {"pop": pop, "generations": gens, "evaluations": res.n_evaluations},
             "test": f"{STEP_RAD} rad step of the {ax.signal} reference, {STEP_S} s, "
-                    f"JSBSim at 15 m/s, 150 m (jsbcub.tuning.AxisCost)",
+                    f"JSBSim at 15 m/s, 150 m (jsbcub.tuning.AxisCost)" + (
+                        f", the mean over calm air and moderate Dryden seeds "
+                        f"{', '.join(map(str, seeds))} (--robust {len(seeds)})"
+                        if seeds else ""),
+            **({"turbulence_seeds": list(seeds)} if seeds else {}),
             "backend": backend_used, "workers": workers, "wall_s_this_session": wall,
             "run_dir": str(run_dir),
         }),

@@ -57,7 +57,8 @@ def cmd_tune(args: argparse.Namespace) -> int:
                          stop_after=args.stop_after,
                          scheduler_timeout_s=args.scheduler_timeout,
                          tune_scaling=args.tune_scaling, install=args.install,
-                         command=command_line(args), aircraft=aircraft)
+                         command=command_line(args), aircraft=aircraft,
+                         robust=args.robust)
     except (ConnectionError, TimeoutError) as e:
         print(f"jsbcub: {e}", file=sys.stderr)
         return 2
@@ -163,6 +164,11 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     sp.add_argument("--tune-scaling", action="store_true",
                     help="fuzzy-pid: tune K1, K2 too (5 genes; default: the thesis's 3 genes "
                          "Kp, Ki, Kd with K1, K2 hand-set)")
+    sp.add_argument("--robust", type=int_at_least(0, 100, "seed count"), default=0,
+                    metavar="K",
+                    help="the robust objective: the mean cost over calm air and K moderate "
+                         "Dryden seeds derived from --seed (jsbcub.tuning.robust_seeds); "
+                         "each evaluation K + 1 flights (default 0: calm air)")
     sp.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     sp.add_argument("--scheduler", help="Dask scheduler address tcp://HOST:PORT")
     sp.add_argument("--scheduler-timeout", type=_positive_float, default=10.0,
