@@ -346,7 +346,61 @@ def _twins(root: Path) -> str:
             + twins_markdown(_load(root, "docs/results/aircraft_twins.json")))
 
 
+def _robustness(root: Path) -> str:
+    """The comparison loops in Monte Carlo on both aircraft (docs/results/robustness.json,
+    scripts/robustness_stats.py): per aircraft a table loop x controller of p_meet [Wilson
+    95 %] of each requirement, the diverged fraction and the calm-air flight, then the
+    paired ITAE verdict per loop."""
+    rel = "docs/results/robustness.json"
+    if not (root / rel).is_file():
+        return (f"Not generated yet: `{rel}` comes from `jsbcub reproduce --install "
+                "robustness` (`scripts/robustness_stats.py`).\n")
+    d = _load(root, rel)
+
+    def ci(r: dict[str, Any]) -> str:
+        return f"{r['p_meet']:.2f} [{r['ci95'][0]:.2f}, {r['ci95'][1]:.2f}]"
+
+    def pair(p: dict[str, Any] | None) -> str:
+        if not p or p.get("ci95") is None:
+            return "no pairs"
+        return (f"{p['mean_diff']:.3g} [{p['ci95'][0]:.3g}, {p['ci95'][1]:.3g}] "
+                f"(n {p['n']}): **{p['verdict']}**")
+
+    limits = "; ".join(
+        f"{lp}: " + ", ".join(f"{r['name']} <= {r['max']:g}"
+                              f"{' s' if 'settling' in r['name'] else ' %'}" for r in reqs)
+        for lp, reqs in d["requirements"].items())
+    text = (f"{d['samples']} samples per loop and aircraft (seed {d['seed']}; sample i: a "
+            "moderate Dryden seed and the parameter draw of `jsbcub.uncertainty`, every "
+            "controller on the same samples; `jsbcub montecarlo compare:LOOP --uncertainty "
+            f"all`). Step requirements: {limits}. Each cell: p_meet [Wilson 95 %]; "
+            "\"calm\": today's single calm-air flight (`jsbcub compare LOOP`) meets both "
+            f"(`{rel}`, `scripts/robustness_stats.py`).\n")
+    for ac, acd in d["aircraft"].items():
+        names = [r["name"] for r in next(iter(d["requirements"].values()))]
+        rows = [f"| loop | controller | {' | '.join(names)} | all | diverged | calm |",
+                "|---|---|" + "---|" * (len(names) + 3)]
+        verdicts = []
+        for lp, cell in acd["loops"].items():
+            for i, (c, v) in enumerate(cell["controllers"].items()):
+                calm = v.get("calm_air")
+                ok = "-" if calm is None else ("yes" if all(calm["requirements"].values())
+                                               else "no")
+                rows.append(f"| {lp if i == 0 else ''} | `{c}` | " +
+                            " | ".join(ci(v["requirements"][n]) for n in names) +
+                            f" | {ci(v['all_requirements'])} | {v['diverged_fraction']:.3f} "
+                            f"| {ok} |")
+            verdicts.append(f"{lp}: {pair(cell.get('paired'))}")
+            for p in cell.get("paired_extra", []):
+                verdicts.append(f"{lp}, `{p['a']}` - `{p['b']}`: {pair(p)}")
+        text += (f"\n**`{ac}`**\n\n" + "\n".join(rows) + "\n\nPaired step ITAE, "
+                 "`fuzzy_pid_ga` minus `classic_pid` (mean [bootstrap 95 %]): " +
+                 "; ".join(verdicts) + ".\n")
+    return text
+
+
 RENDERERS: dict[str, Callable[[Path], str]] = {
+    "robustness": _robustness,
     "twins": _twins,
     "ordering": _ordering,
     "ga_vs_de": _ga_vs_de,

@@ -220,7 +220,8 @@ _TUNE_NAMES = tuple(f"tune_{a}_{k}" for a in ("pitch", "roll", "yaw")
 
 TARGETS: tuple[Target, ...] = (
     Target("aircraft", ("{py}", "-m", "jsbcub", "build-aircraft", "--out", "{out}"),
-           {"j3cub.xml": "aircraft/j3cub/j3cub.xml", "README.md": "aircraft/j3cub/README.md"},
+           {"j3cub.xml": "aircraft/j3cub/j3cub.xml", "README.md": "aircraft/j3cub/README.md",
+            "Systems/jsbcub_autopilot.xml": "aircraft/j3cub/Systems/jsbcub_autopilot.xml"},
            "render the JSBSim aircraft and its coefficient table from coefficients.toml"),
     Target("classical", ("{py}", "scripts/design_classical.py", "--out",
                          "{out}/classical.json", "--plots", "{out}/plots"),
@@ -296,13 +297,20 @@ TARGETS: tuple[Target, ...] = (
            "examples/gym_cub.py's episodes on jsbcub/Cub-v0: a random policy's and the "
            "classic PID's return, calm and in turbulence", depends=("classical",),
            func=_gym_returns),
+    Target("robustness", ("{py}", "scripts/robustness_stats.py", "--out", "{out}",
+                          "--samples", "200", "--seed", "1", "--workers", "2"),
+           {"robustness.json": "docs/results/robustness.json"},
+           "the chapter-6 comparison loops in Monte Carlo (200 samples, turbulence x "
+           "parameters) on both aircraft: p_meet per requirement, divergence, the paired "
+           "fuzzy PID + GA vs classic PID ITAE verdict (about 25 min on 2 cores)", ci=False,
+           depends=("classical", "axis_classic", "geometry_twin", *_TUNE_NAMES)),
     Target("docs", (), {"README.md": "README.md",
                         "controllers/README.md": "controllers/README.md",
                         "controllers/anfis/README.md": "controllers/anfis/README.md"},
            "the numbers quoted in the READMEs (generated blocks, jsbcub.docblocks)",
            depends=("comparison", "ga_vs_de", "anfis_report", "scenarios", "model",
                     "fidelity", "turbulence_spectra", "flying_qualities", "aircraft_twins",
-                    "gym_returns",
+                    "gym_returns", "robustness",
                     *_TUNE_NAMES),
            func=_docs),
 )
