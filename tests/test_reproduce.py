@@ -100,7 +100,7 @@ def test_every_committed_artifact_has_a_target() -> None:
     by_hand = {"controllers/thesis.json", "controllers/fuzzy_pid_rules.json",
                "aircraft/j3cub/coefficients.toml", "aircraft/j3cub/Engines/gas26cc.xml",
                "aircraft/j3cub/Engines/prop16x10.xml", "aircraft/j3cub/Systems/j3cub_fcs.xml",
-               "aircraft/j3cub_geometry/geometry.toml"}
+               "aircraft/j3cub_geometry/geometry.toml", "aircraft/reset_ic.xml"}
     tracked = subprocess.run(["git", "ls-files", "controllers", "aircraft"], cwd=root,
                              capture_output=True, text=True, check=True).stdout.split()
     data = {p for p in tracked if not p.endswith(".md") and p not in by_hand}

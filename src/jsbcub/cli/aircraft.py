@@ -26,11 +26,12 @@ def installed_aircraft_dir(name: str = "j3cub") -> Path:
 
 
 def cmd_build_aircraft(args: argparse.Namespace) -> int:
-    """Render NAME.xml and the aircraft README's coefficient table from coefficients.toml
-    (or --coefficients FILE) into exactly --out (default runs/aircraft); --install replaces
-    them in aircraft/NAME/."""
+    """Render NAME.xml, the aircraft README's coefficient table from coefficients.toml
+    (or --coefficients FILE) and Systems/jsbcub_autopilot.xml (jsbcub.native's loops) into
+    exactly --out (default runs/aircraft); --install replaces them in aircraft/NAME/."""
     from ..airframe import load_airframe, render_aircraft_xml
     from ..io import check_out_dir, output_set, write_text
+    from ..native import SYSTEM_FILE, render_autopilot_system
     from ..provenance import write_provenance
     name = aircraft_of(args)
     out = check_out_dir(args.out)
@@ -38,16 +39,24 @@ def cmd_build_aircraft(args: argparse.Namespace) -> int:
     a = load_airframe(Path(args.coefficients) if args.coefficients else None, aircraft=name)
     xml = render_aircraft_xml(a, name=name, description=_description(installed / f"{name}.xml"))
     readme = _readme_with_table(a, installed / "README.md")
+    system = f"Systems/{SYSTEM_FILE}.xml"
+    autopilot = render_autopilot_system()
     with output_set(out) as stage:
         write_text(stage / f"{name}.xml", xml)
         write_text(stage / "README.md", readme)
+        (stage / "Systems").mkdir()
+        write_text(stage / system, autopilot)
         write_provenance(stage, command_provenance(args))
-    print(f"wrote {out / f'{name}.xml'}, {out / 'README.md'}, {out / 'provenance.json'}")
+    print(f"wrote {out / f'{name}.xml'}, {out / 'README.md'}, {out / system}, "
+          f"{out / 'provenance.json'}")
     if args.install:
         with output_set(installed) as stage:
             write_text(stage / f"{name}.xml", xml)
             write_text(stage / "README.md", readme)
-        print(f"installed {installed / f'{name}.xml'}, {installed / 'README.md'}")
+            (stage / "Systems").mkdir()
+            write_text(stage / system, autopilot)
+        print(f"installed {installed / f'{name}.xml'}, {installed / 'README.md'}, "
+              f"{installed / system}")
     return 0
 
 
