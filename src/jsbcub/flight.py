@@ -215,15 +215,15 @@ class FlightRecorder:
 
     def _references(self) -> dict[str, list[float]]:
         """The logged references as columns, NaN where a row lacks a signal."""
-        refs_log: dict[str, list[float]] = {}
-        for i, refs in enumerate(self.refs_rows):
+        rows = self.refs_rows
+        keys: dict[str, None] = {}          # every signal, in the order it first appears
+        for refs in rows:
             if refs:
-                for k, v in refs.items():
-                    refs_log.setdefault(k, [math.nan] * i).append(float(v))
-                for lst in refs_log.values():
-                    if len(lst) < i + 1:
-                        lst.append(math.nan)
-        return refs_log
+                for k in refs:
+                    keys.setdefault(k, None)
+        nan = math.nan
+        return {k: [float(refs[k]) if refs and k in refs else nan for refs in rows]
+                for k in keys}
 
     def finish(self, rows: int) -> FlightLog:
         k = rows
