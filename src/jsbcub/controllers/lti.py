@@ -8,6 +8,7 @@ if the step changes). `update(reference, measurement, dt)` filters reference - m
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 
@@ -17,6 +18,21 @@ from scipy.signal import cont2discrete, tf2ss
 from .base import saturate
 
 __all__ = ["LTIFilter", "lead_lag", "washout", "first_order_lag"]
+
+
+@functools.lru_cache(maxsize=256)
+def _tustin(num: tuple[str, ...], den: tuple[str, ...], dt: str
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """(Ad, Bd[:, 0], Cd[0], Dd) of num/den at step dt (the floats as float.hex, so that
+    -0.0 and 0.0 stay apart), read-only: every GA evaluation builds its loops anew, the
+    same filters, now discretised once per process."""
+    A, B, C, D = tf2ss(np.array([float.fromhex(v) for v in num]),
+                       np.array([float.fromhex(v) for v in den]))
+    Ad, Bd, Cd, Dd, _ = cont2discrete((A, B, C, D), float.fromhex(dt), method="bilinear")
+    out = (Ad, Bd[:, 0], Cd[0], float(Dd[0, 0]))
+    for a in out[:3]:
+        a.flags.writeable = False
+    return out
 
 
 class LTIFilter:
@@ -37,9 +53,9 @@ class LTIFilter:
         self.reset()
 
     def _discretise(self, dt: float) -> None:
-        A, B, C, D = tf2ss(self.num, self.den)
-        Ad, Bd, Cd, Dd, _ = cont2discrete((A, B, C, D), dt, method="bilinear")
-        self._m = (Ad, Bd[:, 0], Cd[0], float(Dd[0, 0]))
+        self._m = _tustin(tuple(v.hex() for v in self.num.tolist()),
+                          tuple(v.hex() for v in self.den.tolist()), float(dt).hex())
+        Ad, Bd, Cd, Dd = self._m
         n = Ad.shape[0]
         if self._x.shape != (n,):
             self._x = np.zeros(n)
@@ -47,8 +63,7 @@ class LTIFilter:
         # a first-order filter runs in scalar arithmetic, its state in self._s: the same
         # IEEE products and sums as the 1x1 matrix products (c x + d u; a x + b u) without
         # numpy's call overhead (a yaw damper's washout runs at every step of every flight)
-        self._scalar = (float(Ad[0, 0]), float(Bd[0, 0]), float(Cd[0, 0]),
-                        float(Dd[0, 0])) if n == 1 else None
+        self._scalar = (float(Ad[0, 0]), float(Bd[0]), float(Cd[0]), Dd) if n == 1 else None
         self._dt = dt
 
     def reset(self) -> None:
