@@ -21,15 +21,17 @@ jsbcub.uncertainty; every controller flies the same samples), and writes
   0, 10 000 resamples) and the verdict: "fuzzy PID + GA better" when the interval lies below
   zero, "classic PID better" when above, "no difference resolved" when it contains zero;
 * ``--extra LOOP=FILE`` (repeatable): a tuned-controller record (jsbcub tune's JSON) flown on
-  that loop's samples as one more controller, labelled by the file's stem unless
-  ``LOOP=LABEL:FILE``, and paired against our classic PID the same way (``paired_extra``).
+  that loop's samples as one more controller, labelled by the record's label unless
+  ``LOOP=LABEL:FILE``, and paired against our classic PID the same way (``paired_extra``);
+* ``--controllers a,b``: only these controllers of the comparison (default all).
 
 The provenance's ``wall_s`` holds the measured throughput (wall time, CPU time of this process
 and its workers, flights = samples x controllers x 2 tests, flights/s per core); it changes
 from run to run and jsbcub reproduce does not compare it.
 
 Usage: python scripts/robustness_stats.py [--out DIR] [--samples N] [--seed S] [--workers W]
-       [--aircraft A,B] [--loops pitch,roll,yaw] [--extra LOOP=[LABEL:]FILE]
+       [--aircraft A,B] [--loops pitch,roll,yaw] [--controllers A,B]
+       [--extra LOOP=[LABEL:]FILE]
 (default out: runs/robustness, N = 200, S = 1, W = 2)
 """
 
@@ -126,9 +128,10 @@ def load_extra(text: str) -> tuple[str, Any]:
                          f"{', '.join(LOOPS)}")
     label, sep, file = rest.partition(":")
     if not sep:
-        label, file = Path(rest).stem, rest
+        label, file = "", rest
     path = Path(file)
     m = validate(TunedFile, read_json(path, "tuned controller file"), path)
+    label = label or m.controller.label
     if m.loop != loop:
         raise InputError(f"{path}: loop: the file holds a {m.loop} controller; valid: a "
                          f"{loop} controller for --extra {loop}=...")
@@ -140,9 +143,11 @@ def robustness_stats(samples: int = 200, seed: int = 1, workers: int = 2,
                      aircraft: Sequence[str] = AIRCRAFT, loops: Sequence[str] = LOOPS,
                      extra: Mapping[str, Sequence[Any]] | None = None,
                      progress: Callable[[str], None] | None = None,
-                     command: str | None = None) -> dict[str, Any]:
+                     command: str | None = None, controllers: Sequence[str] = ()
+                     ) -> dict[str, Any]:
     """The robustness record (module docstring) of `loops` on `aircraft`; `extra`: {loop:
-    [ControllerSpec]} flown too. workers 1: this process; more: a local process pool."""
+    [ControllerSpec]} flown too; `controllers`: the comparison's controllers flown (default
+    all). workers 1: this process; more: a local process pool."""
     from jsbcub.montecarlo import (
         SampleRunner,
         _check_run_args,
@@ -172,7 +177,8 @@ def robustness_stats(samples: int = 200, seed: int = 1, workers: int = 2,
             t0, c0 = time.perf_counter(), _cpu_s()
             mc = run_montecarlo(f"compare:{lp}", samples, seed, uncertainty="all",
                                 aircraft=ac, backend="serial" if workers == 1 else "process",
-                                workers=None if workers == 1 else workers, worst=0)
+                                workers=None if workers == 1 else workers, worst=0,
+                                controllers=tuple(controllers))
             reqs = mc.requirements
             out["requirements"][lp] = [dict(r) for r in reqs]
             labels = list(mc.samples[0]["controllers"])
@@ -230,7 +236,7 @@ def robustness_stats(samples: int = 200, seed: int = 1, workers: int = 2,
                        "calm-air single flights and process-pool start-up."}
     out["provenance"] = provenance(command=command, seeds={"montecarlo": seed}, extra={
         "made_by": "scripts/robustness_stats.py", "wall_s": timing, "workers": workers,
-        "aircraft": list(aircraft), "loops": list(loops),
+        "aircraft": list(aircraft), "loops": list(loops), "controllers": list(controllers),
         "extra": {k: [s.to_dict() for s in v] for k, v in extra.items()}})
     return out
 
@@ -262,6 +268,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--workers", default="2", help="processes (2; 1: this process)")
     ap.add_argument("--aircraft", default=",".join(AIRCRAFT), help="comma-separated")
     ap.add_argument("--loops", default=",".join(LOOPS), help="comma-separated")
+    ap.add_argument("--controllers", default="",
+                    help="comma-separated comparison controllers (default all)")
     ap.add_argument("--extra", action="append", default=[], metavar="LOOP=[LABEL:]FILE",
                     help="a tuned-controller record flown as one more controller")
     a = ap.parse_args(argv)
@@ -278,7 +286,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                                 tuple(x for x in a.aircraft.split(",") if x),
                                 tuple(x for x in a.loops.split(",") if x), extra,
                                 progress=lambda line: print(line, file=sys.stderr,
-                                                            flush=True))
+                                                            flush=True),
+                                controllers=tuple(x for x in a.controllers.split(",") if x))
     except InputError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

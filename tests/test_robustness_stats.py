@@ -100,3 +100,27 @@ def test_bad_input_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
     assert "valid: pitch, roll, yaw" in capsys.readouterr().err
     assert rs.main(["--out", str(tmp_path / "x"), "--extra", "pitch"]) == 2
     assert not (tmp_path / "x").exists()
+
+
+def test_extra_controller_flies_the_same_samples(tmp_path: Path) -> None:
+    """An extra controller with a comparison controller's gains scores as that controller
+    on every sample (same draws, index by index), and is paired against our classic PID."""
+    loop, spec = rs.load_extra(f"pitch=again:{ROOT / 'controllers/tuned/pitch_pid.json'}")
+    assert (loop, spec.label, spec.kind) == ("pitch", "again", "pid")
+    assert rs.load_extra(f"pitch={ROOT / 'controllers/tuned/pitch_pid.json'}")[1].label \
+        == "ga_pid"
+    with pytest.raises(rs.InputError, match="valid: a roll controller"):
+        rs.load_extra(f"roll={ROOT / 'controllers/tuned/pitch_pid.json'}")
+    d = rs.robustness_stats(samples=2, seed=5, workers=1, aircraft=("j3cub",),
+                            loops=("pitch",), controllers=("ga_pid", "classic_pid"),
+                            extra={"pitch": [spec]})
+    cell = d["aircraft"]["j3cub"]["loops"]["pitch"]
+    assert list(cell["controllers"]) == ["ga_pid", "classic_pid", "again"]
+    a, g = cell["controllers"]["again"], cell["controllers"]["ga_pid"]
+    for k in ("itae", "doublet_rms"):
+        assert a["metrics"][k]["mean"] == pytest.approx(g["metrics"][k]["mean"], rel=1e-12)
+    assert a["calm_air"]["itae"] == pytest.approx(g["calm_air"]["itae"], rel=1e-12)
+    assert cell["paired"] is None and "fuzzy_pid_ga" in cell["not_paired"]
+    (p,) = cell["paired_extra"]
+    assert (p["a"], p["b"], p["n"]) == ("again", "classic_pid", 2)
+    assert d["provenance"]["wall_s"]["flights"] == 2 * 3 * 2

@@ -356,7 +356,8 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
     label = f"{kind.replace('-', '_')}_ga" if kind == "fuzzy-pid" else "ga_pid"
     fname = f"{axis}_{kind.replace('-', '_')}.json"
     spec = ControllerSpec(label + ("_robust" if seeds else ""), kind, *gains_from_genes(res.x),
-                          k1=k1, k2=k2, source=str(Path(out_dir) / fname) if seeds else
+                          k1=k1, k2=k2, source=f"jsbcub tune {axis} --controller {kind} "
+                          f"--robust {len(seeds)} --seed {seed}" if seeds else
                           f"controllers/tuned/{fname}")
     record: dict[str, Any] = {
         "controller": spec.to_dict(),
