@@ -30,7 +30,7 @@ __all__ = ["Parser", "altitude", "airspeed", "duration", "seed", "int_at_least",
            "add_turbulence", "command_line", "ALTITUDE_RANGE_M", "AIRSPEED_RANGE_MPS",
            "MAX_DURATION_S", "MAX_SEED", "subcommand", "add_trim_point", "command_provenance",
            "add_aircraft", "aircraft_of",
-           "add_figure_format"]
+           "add_figure_format", "finite"]
 
 _NEGATIVE_NUMBER = re.compile(
     r"^-(?:(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE)
@@ -78,6 +78,13 @@ def _float(text: str, what: str) -> float:
     if not math.isfinite(v):
         raise argparse.ArgumentTypeError(f"{text} is not a finite number ({what})")
     return v
+
+
+def finite(what: str) -> Callable[[str], float]:
+    """An argparse type: any finite number, `what` naming it in the error."""
+    def parse(text: str) -> float:
+        return _float(text, what)
+    return parse
 
 
 def altitude(text: str) -> float:

@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .args import add_aircraft, aircraft_of, command_provenance, subcommand
+from .args import add_aircraft, aircraft_of, command_provenance, finite, subcommand
 from .replay import add_flightgear, check_flightgear
 
 __all__ = ["cmd_runway", "add_parsers", "RUNWAY_WATCH"]
@@ -19,18 +19,6 @@ __all__ = ["cmd_runway", "add_parsers", "RUNWAY_WATCH"]
 RUNWAY_WATCH = ("fgfs --native-fdm=socket,in,60,,5550,udp --fdm=null --airport=KSFO "
                 "--runway=28R")
 """The FlightGear command line that shows the default runway stream (port 5550)."""
-
-
-def _number(what: str) -> Any:
-    def parse(text: str) -> float:
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a number ({what})") from None
-        if not math.isfinite(v):
-            raise argparse.ArgumentTypeError(f"{text}: valid {what}: a finite number")
-        return v
-    return parse
 
 
 def cmd_runway(args: argparse.Namespace) -> int:
@@ -101,22 +89,22 @@ def add_parsers(sub: Any) -> None:
         "jsbcub.runway). JSBSim's terrain is at --elevation: give the height of "
         "FlightGear's scenery there (/position/ground-elev-m) so that its runway and ours "
         f"agree. With --flightgear, watch with `{RUNWAY_WATCH}`.")
-    sp.add_argument("--latitude", type=_number("latitude, deg"), default=KSFO_28R[0],
+    sp.add_argument("--latitude", type=finite("latitude, deg"), default=KSFO_28R[0],
                     metavar="DEG", help=f"geodetic latitude of the point, deg, -90..90 "
                     f"(default {KSFO_28R[0]}: KSFO 28R)")
-    sp.add_argument("--longitude", type=_number("longitude, deg"), default=KSFO_28R[1],
+    sp.add_argument("--longitude", type=finite("longitude, deg"), default=KSFO_28R[1],
                     metavar="DEG", help=f"longitude, deg east, -180..180 (default "
                     f"{KSFO_28R[1]})")
-    sp.add_argument("--heading", type=_number("heading, deg"), default=KSFO_28R_HEADING_DEG,
+    sp.add_argument("--heading", type=finite("heading, deg"), default=KSFO_28R_HEADING_DEG,
                     metavar="DEG", help=f"true heading of the nose, deg (default "
                     f"{KSFO_28R_HEADING_DEG:.2f}: runway 28R, the bearing of its 10L end)")
-    sp.add_argument("--elevation", type=_number("elevation, m"), default=KSFO_ELEVATION_M,
+    sp.add_argument("--elevation", type=finite("elevation, m"), default=KSFO_ELEVATION_M,
                     metavar="M", help=f"ground (JSBSim terrain) elevation above sea level, m "
                     f"(default {KSFO_ELEVATION_M:.4f}: KSFO's 13 ft); match FlightGear's "
                     f"scenery height there")
-    sp.add_argument("--throttle", type=_number("throttle fraction"), default=0.0,
+    sp.add_argument("--throttle", type=finite("throttle fraction"), default=0.0,
                     metavar="F", help="throttle 0..1 (default 0: idle; the engine runs)")
-    sp.add_argument("--duration", type=_number("duration, s"), default=10.0, metavar="S",
+    sp.add_argument("--duration", type=finite("duration, s"), default=10.0, metavar="S",
                     help="flight time, s (default 10; 0.1..600)")
     sp.add_argument("--out", default="runs/runway",
                     help="output folder, exactly (default runs/runway)")
