@@ -137,11 +137,9 @@ MODES_FLOWN_SETTINGS = {"default": (None, None), "jsbsim_integrators": (None, "j
 def _modes_flown(out: Path) -> None:
     """Every mode excited alone and flown free on JSBSim, its eigenvalue fitted
     (jsbcub.validation.flown_modes, the rows of `jsbcub validate modes-flown`) at 15 m/s,
-    150 m, for each of MODES_FLOWN_SETTINGS; no timings (they do not reproduce). With the
-    engine-state model (linearize(..., engine="state"), issue 12 item 2) where this tree
-    has it, its eigenvalues are in the rows' *_engine_state keys."""
-    import inspect
-
+    150 m, for each of MODES_FLOWN_SETTINGS; no timings (they do not reproduce). The
+    engine-state model's eigenvalues (linearize(..., engine="state"), issue 12 item 2) are
+    in the rows' *_engine_state keys."""
     from .io import write_json
     from .linearize import linearize
     from .modes import analyse_modes
@@ -149,19 +147,16 @@ def _modes_flown(out: Path) -> None:
     from .sim import DEFAULT_DT, JSBSIM_INTEGRATORS, Simulator
     from .trim import trim
     from .validation import flown_modes
-    engine_state = "engine" in inspect.signature(linearize).parameters and \
-        "ma_engine" in inspect.signature(flown_modes).parameters
     settings = {}
     for key, (dt, integ) in MODES_FLOWN_SETTINGS.items():
         sim = Simulator(dt=DEFAULT_DT if dt is None else dt,
                         integrators=JSBSIM_INTEGRATORS if integ == "jsbsim" else None)
         tr = trim(sim, airspeed=15.0, altitude=150.0)
         lin = linearize(sim, tr)
-        extra = {} if not engine_state else {
-            "ma_engine": analyse_modes(linearize(sim, tr, engine="state"))}
+        ma_engine = analyse_modes(linearize(sim, tr, engine="state"))
         settings[key] = {"dt_s": sim.dt, "integrators": sim.integrators,
-                         "modes": [m.to_dict() for m in
-                                   flown_modes(sim, tr, lin, analyse_modes(lin), **extra)]}
+                         "modes": [m.to_dict() for m in flown_modes(
+                             sim, tr, lin, analyse_modes(lin), ma_engine=ma_engine)]}
     write_json(out / "modes_flown.json", {"provenance": provenance(), "airspeed_mps": 15.0,
                                           "altitude_m": 150.0, "settings": settings})
 
