@@ -116,3 +116,21 @@ def test_list_and_unknown_target(capsys: pytest.CaptureFixture[str]) -> None:
     err = capsys.readouterr().err
     assert "no_such_target" in err and "valid:" in err and "\n" == err[-1:] \
         and err.count("\n") == 1
+
+
+def test_budget_runs_the_ci_targets_and_skips_slow_ones_that_do_not_fit(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """--budget: a CI target always runs; a slow (non-CI) one whose recorded runtime does
+    not fit in what is left is skipped, and the output says so."""
+    from jsbcub.reproduce import get_target, recorded_runtimes
+    slow = get_target("ga_vs_de")
+    assert not slow.ci and get_target("aircraft").ci
+    assert recorded_runtimes(repo_root()).get("ga_vs_de", 0.0) > 2.0
+    code = main(["reproduce", "--check", "--budget", "2", "aircraft", "ga_vs_de",
+                 "--out", str(tmp_path / "stage")])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "ga_vs_de                      skipped (time: recorded" in out
+    assert "1 of 1 targets reproduce; 1 skipped for time: ga_vs_de" in out
+    assert not (tmp_path / "stage" / "ga_vs_de").exists()
+    assert main(["reproduce", "--budget", "-1", "aircraft"]) == 2

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import time
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +27,10 @@ def add_parsers(sub: Any) -> None:
     p.add_argument("--install", action="store_true",
                    help="replace the committed files by the regenerated ones, in dependency "
                         "order")
+    p.add_argument("--budget", type=float, default=None, metavar="SECONDS",
+                   help="run the targets outside --ci's set only while they fit: one whose "
+                        "recorded runtime would end past SECONDS from the start is skipped "
+                        "(said so; CI's slow checks run if time allows)")
     p.add_argument("--list", action="store_true", help="list the targets and exit")
     p.add_argument("--rtol", type=float, default=0.0,
                    help="relative tolerance on floats (default 0: the same bits)")
@@ -51,6 +56,12 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     root = repo_root()
     if not (math.isfinite(args.rtol) and 0.0 <= args.rtol < 1.0):
         raise InputError(f"--rtol {args.rtol}: valid: a number in [0, 1)")
+    budget = args.budget
+    if budget is not None and not (math.isfinite(budget) and budget > 0):
+        raise InputError(f"--budget {budget}: valid: a positive number of seconds")
+    if budget is not None and args.install:
+        raise InputError("--budget with --install: valid: one of them (an install regenerates "
+                         "what it is asked to)")
     if args.list:
         times = recorded_runtimes(root)
         for t in TARGETS:
@@ -64,7 +75,22 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     if not out.is_absolute():
         out = Path.cwd() / out
     results = []
-    for t in dependency_order(chosen):
+    skipped: list[str] = []
+    times = recorded_runtimes(root)
+    start = time.perf_counter()
+    order = dependency_order(chosen)
+    if budget is not None:         # the CI set first, then the slow checks while they fit
+        order = [t for t in order if t.ci] + [t for t in order if not t.ci]
+    for t in order:
+        if budget is not None and not t.ci:
+            left = budget - (time.perf_counter() - start)
+            need = times.get(t.name, math.inf)
+            if need > left:
+                skipped.append(t.name)
+                if not args.json:
+                    print(f"{t.name:<30}skipped (time: recorded {need:.0f} s, "
+                          f"{max(left, 0.0):.0f} s of --budget left)")
+                continue
         if not args.json:
             print(f"{t.name:<30}", end="", flush=True)
         r = run_target(t, out / t.name, root, args.rtol)
@@ -85,10 +111,12 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     bad = [r for r in results if not r.ok]
     if args.json:
         print(json.dumps({"results": [r.to_dict() for r in results],
-                          "ok": not bad}, indent=2))
+                          "skipped_for_time": skipped, "ok": not bad}, indent=2))
     else:
         print(f"{len(results) - len(bad)} of {len(results)} targets reproduce"
-              + ("" if not bad else "; differ or failed: " + ", ".join(r.target for r in bad)))
+              + ("" if not bad else "; differ or failed: " + ", ".join(r.target for r in bad))
+              + ("" if not skipped else f"; {len(skipped)} skipped for time: "
+                 + ", ".join(skipped)))
     if any(r.error for r in results):
         return 1
     return 1 if (args.check and bad and not args.install) else 0
