@@ -292,13 +292,23 @@ TARGETS: tuple[Target, ...] = (
            "examples/gym_cub.py's episodes on jsbcub/Cub-v0: a random policy's and the "
            "classic PID's return, calm and in turbulence", depends=("classical",),
            func=_gym_returns),
+    Target("tune_pitch_fuzzy_pid_robust",
+           ("{py}", "-m", "jsbcub", "tune", "pitch", "--controller", "fuzzy-pid", "--robust",
+            "3", "--seed", "1", "--pop", "40", "--gens", "60", "--workers", "2", "--quiet",
+            "--out", "{out}"),
+           {"pitch_fuzzy_pid.json": "controllers/tuned/robust/pitch_fuzzy_pid.json"},
+           "GA-tune the pitch fuzzy-pid on the robust objective (calm air and 3 moderate "
+           "Dryden seeds; 40 x 60, seed 1)", ci=False, depends=("classical",)),
     Target("robustness", ("{py}", "scripts/robustness_stats.py", "--out", "{out}",
-                          "--samples", "200", "--seed", "1", "--workers", "2"),
+                          "--samples", "200", "--seed", "1", "--workers", "2", "--extra",
+                          "pitch=controllers/tuned/robust/pitch_fuzzy_pid.json"),
            {"robustness.json": "docs/results/robustness.json"},
            "the chapter-6 comparison loops in Monte Carlo (200 samples, turbulence x "
-           "parameters) on both aircraft: p_meet per requirement, divergence, the paired "
-           "fuzzy PID + GA vs classic PID ITAE verdict (about 25 min on 2 cores)", ci=False,
-           depends=("classical", "axis_classic", "geometry_twin", *_TUNE_NAMES)),
+           "parameters) on both aircraft, with the robustly tuned pitch fuzzy PID: p_meet "
+           "per requirement, divergence, the paired fuzzy PID + GA vs classic PID ITAE "
+           "verdict (about 25 min on 2 cores)", ci=False,
+           depends=("classical", "axis_classic", "geometry_twin", *_TUNE_NAMES,
+                    "tune_pitch_fuzzy_pid_robust")),
     Target("docs", (), {"README.md": "README.md",
                         "controllers/README.md": "controllers/README.md",
                         "controllers/anfis/README.md": "controllers/anfis/README.md"},
