@@ -92,10 +92,14 @@ def test_what_has_no_native_form_flies_in_python():
     roll = AXES["roll"]
     assert not supports(axis_autopilot(roll, AxisLoop(roll, pid.build(roll)), tr))
     assert available(fl.sim)
-    # the doublet (a reference that changes) flies in Python: same result both ways
-    a = fl.fly(ax, pid, "doublet")
-    b = fl.fly(ax, pid, "doublet", native=False)
-    assert np.array_equal(a["signal"], b["signal"])
+    # a reference that changes (the doublet), the PID inside JSBSim and the fuzzy PID in
+    # Python, calm and turbulent: the same bits as the Python loops
+    for spec, seed in ((pid, None), (fz, 9)):
+        a = fl.fly(ax, spec, "doublet", turbulence_seed=seed)
+        b = fl.fly(ax, spec, "doublet", turbulence_seed=seed, native=False)
+        assert not a["diverged"] and np.ptp(a["signal"]) > 0.05
+        for key in ("t", "reference", "signal"):
+            assert np.max(np.abs(a[key] - b[key])) <= TOL, key
 
 
 def test_channel_is_off_outside_native_flights():

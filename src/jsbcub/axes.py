@@ -275,13 +275,13 @@ class AxisFlight:
         `diverged` (the flight stops at the first non-finite state; arrays up to there).
         reuse_instance: fly this AxisFlight's one instance, reset (class docstring);
         False: a new instance (the same numbers).
-        native: fly the loops inside JSBSim where :mod:`jsbcub.native` has them (the step
-        on pitch with a PID: the same numbers as the Python loops, three times less Python
-        per step; there a flight stops at the first non-finite theta); False: always the
+        native: fly the loops inside JSBSim where :mod:`jsbcub.native` has them (the pitch
+        bench's support loops, and its controller if a PID: the same numbers as the Python
+        loops; there a flight stops at the first non-finite theta); False: always the
         Python loops."""
         from .kernel import STOP, SignalLog, offset_references, run_flight, start_at
         from .kernel import turbulence_environment as turbulence
-        from .native import NativePitchFlight, available, supports
+        from .native import available, fly_native, supports
         from .sim import Simulator
         if profile not in PROFILES:
             raise ValueError(f"unknown test profile {profile!r}; valid: {', '.join(PROFILES)}")
@@ -307,16 +307,10 @@ class AxisFlight:
         sig = axis.signal
         steps = int(round(dur / sim.dt))
         env = None if turbulence_seed is None else turbulence(turbulence_seed)
-        if native and profile == "step" and available(sim) and supports(ap):
-            refs = offset_references(base, ((sig, ref_fn),))(0.0)
-            flight = NativePitchFlight(sim, ap, refs)
-            y, diverged = flight.fly(steps, env)
+        if native and available(sim) and supports(ap):
+            log, diverged = fly_native(sim, ap, base, sig, ref_fn, steps, env)
             if diverged and reuse_instance:
                 self._reused = None
-            n = len(y) + 1
-            log = {"t": np.arange(n) * sim.dt, "reference": np.full(n, refs[sig]),
-                   "signal": np.array([float(flight.x0[axis.index])] + y)}
-            log["reference"][0] = base[sig]
             return {**log, "diverged": diverged, "base": base[sig]}
         res = run_flight(sim, steps, loops=ap,
                          references=offset_references(base, ((sig, ref_fn),)),

@@ -238,7 +238,10 @@ def _fly_axis(axis_name: str, spec: Any, turbulence_seed: int | None,
               params: Mapping[str, Any], aircraft: str) -> dict[str, Any]:
     """The chapter-6 bench (jsbcub.axes: step and doublet from the trim at 15 m/s, 150 m)
     for one controller on this sample's aircraft: trimmed with its parameters, each test in
-    a fresh Simulator with them applied. Metrics as jsbcub.axes.evaluate_controller."""
+    a fresh Simulator with them applied (the trim's instance, reset: the same bits), its
+    loops inside JSBSim where jsbcub.native has them (a diverged flight is flown again in
+    Python, so that its record is the kernel's). Metrics as
+    jsbcub.axes.evaluate_controller."""
     from .axes import PROFILES, STEP_RAD, AxisLoop, axis_autopilot, get_axis
     from .kernel import (
         STOP,
@@ -250,13 +253,16 @@ def _fly_axis(axis_name: str, spec: Any, turbulence_seed: int | None,
     )
     from .loops import load_gains
     from .metrics import step_metrics, tracking_metrics
+    from .native import available, fly_native, supports
     from .sim import Simulator
     from .trim import TrimError, trim
     from .uncertainty import apply_parameters
     ax = get_axis(axis_name)
 
+    s = Simulator(aircraft=aircraft)
+
     def sim() -> Any:
-        s = Simulator(aircraft=aircraft)
+        s.reset()                   # exactly a new instance (tests/test_sim.py)
         if params:
             apply_parameters(s, params)
         return s
@@ -272,18 +278,31 @@ def _fly_axis(axis_name: str, spec: Any, turbulence_seed: int | None,
     out: dict[str, Any] = {"diverged": False}
     for profile in ("step", "doublet"):
         ref_fn, dur = PROFILES[profile]
-        s = sim()
-        loop = AxisLoop(ax, spec.build(ax))
-        ap = axis_autopilot(ax, loop, tr, gains)
-        start_at(s, tr.state, tr.inputs)
-        res = run_flight(s, int(round(dur / s.dt)), loops=ap,
-                         references=offset_references(base, ((sig, ref_fn),)),
-                         environment=None if turbulence_seed is None else
-                         turbulence_environment(turbulence_seed),
-                         logger=SignalLog(ax.index, sig, base[sig]), divergence=STOP)
-        log = res.log
-        if res.diverged or len(log["t"]) < 3:
-            return {"diverged": True, "error": f"{profile}: {res.error}"}
+        steps = int(round(dur / s.dt))
+        log = None
+        if available(s):
+            sim()
+            ap = axis_autopilot(ax, AxisLoop(ax, spec.build(ax)), tr, gains)
+            if supports(ap):
+                start_at(s, tr.state, tr.inputs)
+                log, diverged = fly_native(s, ap, base, sig, ref_fn, steps,
+                                           None if turbulence_seed is None else
+                                           turbulence_environment(turbulence_seed))
+                if diverged:
+                    log = None
+        if log is None:
+            sim()
+            loop = AxisLoop(ax, spec.build(ax))
+            ap = axis_autopilot(ax, loop, tr, gains)
+            start_at(s, tr.state, tr.inputs)
+            res = run_flight(s, steps, loops=ap,
+                             references=offset_references(base, ((sig, ref_fn),)),
+                             environment=None if turbulence_seed is None else
+                             turbulence_environment(turbulence_seed),
+                             logger=SignalLog(ax.index, sig, base[sig]), divergence=STOP)
+            log = res.log
+            if res.diverged or len(log["t"]) < 3:
+                return {"diverged": True, "error": f"{profile}: {res.error}"}
         t, r, y = log["t"], log["reference"], log["signal"]
         if ax.name == "yaw":
             y = base[sig] + np.unwrap(y - base[sig])

@@ -24,10 +24,11 @@ Covered: the pitch axis with a ``pid`` controller and the default support loops 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 __all__ = ["SYSTEM_FILE", "render_autopilot_system", "supports", "pitch_inside",
-           "available", "NativePitchFlight"]
+           "available", "NativePitchFlight", "fly_native"]
 
 SYSTEM_FILE = "jsbcub_autopilot"
 FT = 0.3048
@@ -214,12 +215,14 @@ class NativePitchFlight:
         for k, v in w.items():
             sim[k] = float(v)
 
-    def fly(self, steps: int, environment: Any = None) -> tuple[list[float], bool]:
+    def fly(self, steps: int, environment: Any = None,
+            reference: Callable[[float], float] | None = None) -> tuple[list[float], bool]:
         """`steps` frames with the channel on: theta after each (rad), and whether the
         flight diverged (theta non-finite, or any state at the end; the list then stops
         at the first non-finite theta). `environment`: as in
         :func:`jsbcub.kernel.run_flight` (``reset`` first, ``apply(sim, t)`` before every
-        frame)."""
+        frame). `reference`: theta's reference at t (rad, absolute; the Python loop's
+        ``references(t)["theta"]``, read before each frame); None: refs["theta"]."""
         sim = self.sim
         run = sim.fdm.run
         theta = sim.node("attitude/theta-rad").get_double_value
@@ -235,7 +238,19 @@ class NativePitchFlight:
         sim["ap/pitch-internal"] = 1.0 if self.inside else 0.0
         try:
             if not self.inside:
-                self._fly_outside(steps, apply, out)
+                self._fly_outside(steps, apply, out, reference)
+            elif reference is not None:
+                set_ref = sim.node("ap/pitch-ref").set_double_value
+                for i in range(steps):
+                    tk = i * dt
+                    if apply is not None:
+                        apply(sim, tk)
+                    set_ref(reference(tk))
+                    run()
+                    y = theta()
+                    if not isfinite(y):
+                        return out, True
+                    append(y)
             elif apply is None:
                 for _ in range(steps):
                     run()
@@ -260,7 +275,8 @@ class NativePitchFlight:
         x = sim.state()
         return out, not all(isfinite(v) for v in x)
 
-    def _fly_outside(self, steps: int, apply: Any, out: list[float]) -> list[float]:
+    def _fly_outside(self, steps: int, apply: Any, out: list[float],
+                     reference: Callable[[float], float] | None = None) -> list[float]:
         """The frames with the pitch controller in Python: its command of frame k from
         theta after frame k-1, written before the frame (what the Python loop does);
         raises _DivergedError at the first non-finite theta (`out` holds the thetas before)."""
@@ -276,6 +292,8 @@ class NativePitchFlight:
         for i in range(steps):
             if apply is not None:
                 apply(sim, i * dt)
+            if reference is not None:
+                ref = reference(i * dt)
             elevator(0.0 + update(ref, y, dt))
             run()
             y = theta()
@@ -292,3 +310,29 @@ class _DivergedError(Exception):
 def available(sim: Any) -> bool:
     """True if `sim`'s aircraft carries the native autopilot channel."""
     return bool(sim.has_property("ap/enabled"))
+
+
+def fly_native(sim: Any, loops: Any, base: dict[str, float], signal: str,
+               offset: Callable[[float], float], steps: int, environment: Any = None
+               ) -> tuple[dict[str, Any], bool]:
+    """The pitch bench's flight (:func:`supports`) from where `sim` is, as
+    :func:`jsbcub.kernel.run_flight` with ``SignalLog`` logs it: references `base` (theta,
+    phi, airspeed, ...) with ``offset(t)`` added to `signal`'s (the kernel's
+    offset_references), `steps` frames. Returns ({"t", "reference", "signal"} arrays, row 0
+    the start, then one row per frame up to a divergence; diverged)."""
+    import numpy as np
+    b = base[signal]
+
+    def reference(t: float) -> float:
+        return b + offset(t)          # offset_references' r[sig] + f(t)
+    refs = dict(base)
+    refs[signal] = reference(0.0)
+    flight = NativePitchFlight(sim, loops, refs)
+    y, diverged = flight.fly(steps, environment, reference)
+    n = len(y) + 1
+    t = np.arange(n) * sim.dt
+    r = np.empty(n)
+    r[0] = b
+    r[1:] = [reference(tk) for tk in t[:-1]]
+    return {"t": t, "reference": r,
+            "signal": np.array([float(flight.x0[7])] + y)}, diverged

@@ -245,9 +245,12 @@ class Simulator:
         bandwidth, aerodynamic parameters) to their values as loaded, clears JSBSim's
         initial-condition object (aircraft/reset_ic.xml: its history of earlier settings
         would otherwise leave roundoff in the next start), puts the aircraft at the start
-        point and restarts the engine. The integrator choice is kept. Not reset: the
-        piston engine's oil temperature and pressure, which act on nothing."""
+        point and restarts the engine; a parameter set applied by
+        :func:`jsbcub.uncertainty.apply_parameters` is undone (it may be applied again). The
+        integrator choice is kept. Not reset: the piston engine's oil temperature and
+        pressure, which act on nothing."""
         fdm = self.fdm
+        self.__dict__.pop("_jsbcub_parameters", None)
         for name, val in self._as_loaded.items():
             self._pm.get_node(name).set_double_value(val)
         with _QuietStdout():
