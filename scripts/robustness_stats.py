@@ -48,6 +48,11 @@ from typing import Any
 from jsbcub.errors import InputError
 
 AIRCRAFT = ("j3cub", "j3cub_geometry")
+# What each aircraft's samples draw. The geometry twin's documented coefficient ranges are
+# j3cub's widened to take in the AVL values (aircraft/j3cub_geometry/coefficients.toml), so
+# drawing them mostly replaces the twin's own derivatives by j3cub-like ones: its samples
+# then fly turbulence about its nominal model, and the parameter draw only on j3cub.
+UNCERTAINTY = {"j3cub": "all", "j3cub_geometry": "turbulence"}
 LOOPS = ("pitch", "roll", "yaw")
 FUZZY_GA, CLASSIC = "fuzzy_pid_ga", "classic_pid"
 VERDICTS = ("fuzzy PID + GA better", "no difference resolved", "classic PID better")
@@ -164,18 +169,20 @@ def robustness_stats(samples: int = 200, seed: int = 1, workers: int = 2,
             raise InputError(f"loop {lp!r}; valid: {', '.join(LOOPS)}")
     extra = {k: tuple(v) for k, v in (extra or {}).items()}
     say = progress or (lambda line: None)
-    out: dict[str, Any] = {"samples": samples, "seed": seed, "uncertainty": "all",
+    out: dict[str, Any] = {"samples": samples, "seed": seed,
+                           "uncertainty": {ac: UNCERTAINTY.get(ac, "all") for ac in aircraft},
                            "interval": "Wilson score, 95 %",
                            "paired_metric": "itae (step, 0.087 rad, 4 s)",
                            "requirements": {}, "aircraft": {}}
     timing: dict[str, Any] = {"cells": []}
     t_all, c_all, flights_all = time.perf_counter(), _cpu_s(), 0
     for ac in aircraft:
-        acd: dict[str, Any] = {"loops": {}}
+        acd: dict[str, Any] = {"uncertainty": UNCERTAINTY.get(ac, "all"), "loops": {}}
         out["aircraft"][ac] = acd
         for lp in loops:
             t0, c0 = time.perf_counter(), _cpu_s()
-            mc = run_montecarlo(f"compare:{lp}", samples, seed, uncertainty="all",
+            mc = run_montecarlo(f"compare:{lp}", samples, seed,
+                                uncertainty=UNCERTAINTY.get(ac, "all"),
                                 aircraft=ac, backend="serial" if workers == 1 else "process",
                                 workers=None if workers == 1 else workers, worst=0,
                                 controllers=tuple(controllers))

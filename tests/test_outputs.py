@@ -224,10 +224,12 @@ def test_build_aircraft_writes_out_only(tmp_path, capsys):
     installed = installed_aircraft_dir()
     before = tree_bytes(installed)
     assert main(["build-aircraft", "--out", str(tmp_path)]) == 0
-    assert {p.name for p in tmp_path.iterdir()} == {"j3cub.xml", "README.md",
+    assert {p.name for p in tmp_path.iterdir()} == {"j3cub.xml", "README.md", "Systems",
                                                    "provenance.json"}
+    assert {p.name for p in (tmp_path / "Systems").iterdir()} == {"jsbcub_autopilot.xml"}
     assert tree_bytes(installed) == before
-    assert (tmp_path / "j3cub.xml").read_bytes() == (installed / "j3cub.xml").read_bytes()
+    for f in ("j3cub.xml", "Systems/jsbcub_autopilot.xml"):
+        assert (tmp_path / f).read_bytes() == (installed / f).read_bytes()
     check_provenance(json.loads((tmp_path / "provenance.json").read_text())["provenance"])
 
 

@@ -370,10 +370,15 @@ def _robustness(root: Path) -> str:
         f"{lp}: " + ", ".join(f"{r['name']} <= {r['max']:g}"
                               f"{' s' if 'settling' in r['name'] else ' %'}" for r in reqs)
         for lp, reqs in d["requirements"].items())
+    unc = d["uncertainty"] if isinstance(d["uncertainty"], dict) else {
+        ac: d["uncertainty"] for ac in d["aircraft"]}
+    modes = ", ".join(f"`{ac}` {m}" for ac, m in unc.items())
     text = (f"{d['samples']} samples per loop and aircraft (seed {d['seed']}; sample i: a "
             "moderate Dryden seed and the parameter draw of `jsbcub.uncertainty`, every "
             "controller on the same samples; `jsbcub montecarlo compare:LOOP --uncertainty "
-            f"all`). Step requirements: {limits}. Each cell: p_meet [Wilson 95 %]; "
+            f"MODE`: {modes}; the twin's coefficient ranges are j3cub's widened, so its "
+            f"samples keep its own derivatives). Step requirements: {limits}. Each cell: "
+            "p_meet [Wilson 95 %]; "
             "\"calm\": today's single calm-air flight (`jsbcub compare LOOP`) meets both "
             f"(`{rel}`, `scripts/robustness_stats.py`).\n")
     for ac, acd in d["aircraft"].items():
