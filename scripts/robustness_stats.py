@@ -196,7 +196,8 @@ def robustness_stats(samples: int = 200, seed: int = 1, workers: int = 2,
             if extra.get(lp):
                 base, _ = _resolve_target(f"compare:{lp}", ())
                 tgt = dataclasses.replace(base, specs=tuple(extra[lp]))
-                with _evaluator(SampleRunner(tgt, seed, "all", ac), workers) as ev:
+                with _evaluator(SampleRunner(tgt, seed, UNCERTAINTY.get(ac, "all"), ac),
+                                workers) as ev:
                     more = ev.map(list(range(samples)))
                 for s, m in zip(mc.samples, more, strict=True):
                     s["controllers"].update(m["controllers"])
