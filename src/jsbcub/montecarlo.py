@@ -280,21 +280,19 @@ def _fly_axis(axis_name: str, spec: Any, turbulence_seed: int | None,
         ref_fn, dur = PROFILES[profile]
         steps = int(round(dur / s.dt))
         log = None
-        if available(s):
-            sim()
-            ap = axis_autopilot(ax, AxisLoop(ax, spec.build(ax)), tr, gains)
-            if supports(ap):
+        sim()
+        ap = axis_autopilot(ax, AxisLoop(ax, spec.build(ax)), tr, gains)
+        start_at(s, tr.state, tr.inputs)
+        if available(s) and supports(ap):
+            log, diverged = fly_native(s, ap, base, sig, ref_fn, steps,
+                                       None if turbulence_seed is None else
+                                       turbulence_environment(turbulence_seed))
+            if diverged:            # flown again in Python from the same start
+                log = None
+                sim()
+                ap = axis_autopilot(ax, AxisLoop(ax, spec.build(ax)), tr, gains)
                 start_at(s, tr.state, tr.inputs)
-                log, diverged = fly_native(s, ap, base, sig, ref_fn, steps,
-                                           None if turbulence_seed is None else
-                                           turbulence_environment(turbulence_seed))
-                if diverged:
-                    log = None
         if log is None:
-            sim()
-            loop = AxisLoop(ax, spec.build(ax))
-            ap = axis_autopilot(ax, loop, tr, gains)
-            start_at(s, tr.state, tr.inputs)
             res = run_flight(s, steps, loops=ap,
                              references=offset_references(base, ((sig, ref_fn),)),
                              environment=None if turbulence_seed is None else
