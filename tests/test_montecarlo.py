@@ -233,6 +233,8 @@ def test_worst_sample_replays_as_a_scenario(short: Path, tmp_path: Path) -> None
         if res["diverged"]:
             continue
         for k, v in sample["metrics"]["theta"].items():
+            if k == "max_abs_error":        # the sampler's own (montecarlo._add_max_errors)
+                continue
             got = res["metrics"]["theta"][k]
             assert (got is None) == (v is None), k
             if v is not None:
