@@ -23,6 +23,16 @@ jsbcub.uncertainty; every controller flies the same samples), and writes
 * ``--extra LOOP=FILE`` (repeatable): a tuned-controller record (jsbcub tune's JSON) flown on
   that loop's samples as one more controller, labelled by the record's label unless
   ``LOOP=LABEL:FILE``, and paired against our classic PID the same way (``paired_extra``);
+  the labels ``fuzzy_pid_ga_robust`` and ``ga_pid_robust`` are kept for a fuzzy PID and a
+  PID record GA-tuned on the robust objective (``jsbcub tune --robust K``, whose own label
+  is that one);
+* per aircraft and loop ``tuned_vs_classic``: the four-way comparison, each GA-tuned
+  controller minus our classic PID on the step ITAE as ``paired``, by label: the calm-air
+  objective's ``fuzzy_pid_ga`` and ``ga_pid`` (the comparison's) and the robust objective's
+  ``fuzzy_pid_ga_robust`` and ``ga_pid_robust`` (extras), each with ``kind``, ``objective``
+  and ``beats_classic_pid`` (true only when the whole interval lies below zero); a label
+  not flown is listed in ``not_flown``; the top-level ``verdicts`` repeats every verdict,
+  {aircraft: {loop: {label: verdict}}};
 * ``--controllers a,b``: only these controllers of the comparison (default all).
 
 The provenance's ``wall_s`` holds the measured throughput (wall time, CPU time of this process
@@ -55,6 +65,17 @@ AIRCRAFT = ("j3cub", "j3cub_geometry")
 UNCERTAINTY = {"j3cub": "all", "j3cub_geometry": "turbulence"}
 LOOPS = ("pitch", "roll", "yaw")
 FUZZY_GA, CLASSIC = "fuzzy_pid_ga", "classic_pid"
+# The four-way comparison: label -> (kind, objective, its verdict when it beats classic_pid).
+TUNED = {
+    FUZZY_GA: ("fuzzy-pid", "calm air", "fuzzy PID + GA better"),
+    "ga_pid": ("pid", "calm air", "GA PID better"),
+    "fuzzy_pid_ga_robust": ("fuzzy-pid", "robust", "fuzzy PID + GA (robust) better"),
+    "ga_pid_robust": ("pid", "robust", "GA PID (robust) better"),
+}
+ROBUST_LABELS = {k: lab for lab, (k, obj, _) in TUNED.items() if obj == "robust"}
+OBJECTIVES = {"calm air": "the GA's cost in calm air (jsbcub tune)",
+              "robust": "the mean GA cost over calm air and K moderate Dryden seeds "
+                        "(jsbcub tune --robust K)"}
 VERDICTS = ("fuzzy PID + GA better", "no difference resolved", "classic PID better")
 SUMMARY_METRICS = ("itae", "doublet_rms", "settling_time_s", "overshoot_pct")
 
@@ -105,6 +126,23 @@ def _paired(samples: Sequence[Mapping[str, Any]], a: str, b: str, better: str,
     return {"a": a, "b": b} | p | {"verdict": verdict(p["ci95"], better, worse)}
 
 
+def tuned_vs_classic(samples: Sequence[Mapping[str, Any]], labels: Sequence[str]
+                     ) -> dict[str, Any]:
+    """The four-way comparison of one loop (module docstring): each of TUNED's labels among
+    `labels` minus our classic PID, paired on the samples' step ITAE."""
+    out: dict[str, Any] = {}
+    missing = [t for t in TUNED if t not in labels or CLASSIC not in labels]
+    for t, (kind, objective, better) in TUNED.items():
+        if t in missing:
+            continue
+        p = _paired(samples, t, CLASSIC, better, VERDICTS[2])
+        out[t] = {"kind": kind, "objective": objective} | p | {
+            "beats_classic_pid": p["ci95"] is not None and p["ci95"][1] < 0.0}
+    if missing:
+        out["not_flown"] = missing
+    return out
+
+
 def _calm_air(loop: str, aircraft: str, requirements: Sequence[Mapping[str, Any]],
               extra: Sequence[Any]) -> dict[str, dict[str, Any]]:
     """Today's single-sample numbers: jsbcub.compare.compare_loop in calm air."""
@@ -141,6 +179,10 @@ def load_extra(text: str) -> tuple[str, Any]:
         raise InputError(f"{path}: loop: the file holds a {m.loop} controller; valid: a "
                          f"{loop} controller for --extra {loop}=...")
     c = m.controller
+    if label in ROBUST_LABELS.values() and (c.kind, c.label) != (TUNED[label][0], label):
+        raise InputError(f"{path}: controller.label: {c.label!r} ({c.kind}); valid for "
+                         f"--extra {loop}={label}:FILE: a {TUNED[label][0]} record tuned on "
+                         f"the robust objective (label {label!r})")
     return loop, ControllerSpec(label, c.kind, c.kp, c.ki, c.kd, c.b, c.k1, c.k2, str(path))
 
 
@@ -173,7 +215,8 @@ def robustness_stats(samples: int = 200, seed: int = 1, workers: int = 2,
                            "uncertainty": {ac: UNCERTAINTY.get(ac, "all") for ac in aircraft},
                            "interval": "Wilson score, 95 %",
                            "paired_metric": "itae (step, 0.087 rad, 4 s)",
-                           "requirements": {}, "aircraft": {}}
+                           "objectives": OBJECTIVES,
+                           "requirements": {}, "aircraft": {}, "verdicts": {}}
     timing: dict[str, Any] = {"cells": []}
     t_all, c_all, flights_all = time.perf_counter(), _cpu_s(), 0
     for ac in aircraft:
@@ -221,6 +264,10 @@ def robustness_stats(samples: int = 200, seed: int = 1, workers: int = 2,
                 cell["not_paired"] = f"needs {FUZZY_GA} and {CLASSIC}; have {labels}"
             if paired_extra:
                 cell["paired_extra"] = paired_extra
+            cell["tuned_vs_classic"] = tuned_vs_classic(mc.samples, list(ctrl))
+            out["verdicts"].setdefault(ac, {})[lp] = {
+                t: v["verdict"] for t, v in cell["tuned_vs_classic"].items()
+                if t != "not_flown"}
             acd["loops"][lp] = cell
             wall, cpu = time.perf_counter() - t0, _cpu_s() - c0
             flights = samples * n_ctrl * 2
@@ -229,12 +276,13 @@ def robustness_stats(samples: int = 200, seed: int = 1, workers: int = 2,
                                     "flights": flights,
                                     "flights_per_s_per_core": flights / wall / workers,
                                     "flights_per_cpu_s": flights / cpu if cpu > 0 else None})
-            p = cell["paired"]
             say(f"robustness: {ac} {lp}: {samples} samples x {n_ctrl} controllers in "
                 f"{wall:.0f} s ({flights / wall / workers:.2f} flights/s/core); "
-                + (f"fuzzy_pid_ga - classic_pid itae {p['mean_diff']:.3e} "
-                   f"[{p['ci95'][0]:.3e}, {p['ci95'][1]:.3e}]: {p['verdict']}" if p and
-                   p["ci95"] else "no paired comparison"))
+                + ("; ".join(f"{t} - classic_pid itae {p['mean_diff']:.3e} "
+                             f"[{p['ci95'][0]:.3e}, {p['ci95'][1]:.3e}]: {p['verdict']}"
+                             for t, p in cell["tuned_vs_classic"].items()
+                             if t != "not_flown" and p["ci95"])
+                   or "no paired comparison"))
     wall, cpu = time.perf_counter() - t_all, _cpu_s() - c_all
     timing |= {"total_s": wall, "cpu_s": cpu, "flights": flights_all, "workers": workers,
                "flights_per_s_per_core": flights_all / wall / workers,
@@ -310,10 +358,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                 req = ", ".join(f"{k} {r['p_meet']:.3f} [{r['ci95'][0]:.3f}, "
                                 f"{r['ci95'][1]:.3f}]" for k, r in v["requirements"].items())
                 print(f"{ac:<15}{lp:<6}{c:<22}diverged {v['diverged_fraction']:.3f}  {req}")
-            p = cell.get("paired")
-            if p and p["ci95"]:
-                print(f"{ac:<15}{lp:<6}paired itae {p['a']} - {p['b']}: {p['mean_diff']:.4e} "
-                      f"[{p['ci95'][0]:.4e}, {p['ci95'][1]:.4e}] n={p['n']}: {p['verdict']}")
+            for t, p in cell["tuned_vs_classic"].items():
+                if t != "not_flown" and p["ci95"]:
+                    print(f"{ac:<15}{lp:<6}paired itae {p['a']} - {p['b']}: "
+                          f"{p['mean_diff']:.4e} [{p['ci95'][0]:.4e}, {p['ci95'][1]:.4e}] "
+                          f"n={p['n']}: {p['verdict']}")
     return 0
 
 

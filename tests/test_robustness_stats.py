@@ -124,3 +124,103 @@ def test_extra_controller_flies_the_same_samples(tmp_path: Path) -> None:
     (p,) = cell["paired_extra"]
     assert (p["a"], p["b"], p["n"]) == ("again", "classic_pid", 2)
     assert d["provenance"]["wall_s"]["flights"] == 2 * 3 * 2
+
+
+def _synthetic(itae: dict[str, list[float]]) -> list[dict]:
+    """Comparison-loop samples with the given step ITAE per controller and sample."""
+    n = len(next(iter(itae.values())))
+    return [{"index": i, "controllers": {c: {"diverged": False, "metrics": {"itae": v[i]}}
+                                         for c, v in itae.items()}} for i in range(n)]
+
+
+def test_four_way_pairs_each_tuned_label_with_classic_pid() -> None:
+    """Each GA-tuned label is paired with classic_pid on its own samples, in the order
+    tuned minus classic: a controller lower on every sample beats it, one higher loses."""
+    import numpy as np
+    rng = np.random.default_rng(0)
+    classic = list(1.0 + rng.random(30))
+    samples = _synthetic({
+        "classic_pid": classic,
+        "fuzzy_pid_ga": [c + 0.5 for c in classic],            # worse on every sample
+        "ga_pid": [c + (0.1 if i % 2 else -0.1) for i, c in enumerate(classic)],   # tie
+        "fuzzy_pid_ga_robust": [c - 0.25 for c in classic],    # better on every sample
+        "ga_pid_robust": [2.0 * c for c in classic]})           # worse by classic's mean
+    tv = rs.tuned_vs_classic(samples, list(samples[0]["controllers"]))
+    assert "not_flown" not in tv
+    assert {t: (v["kind"], v["objective"]) for t, v in tv.items()} == {
+        "fuzzy_pid_ga": ("fuzzy-pid", "calm air"), "ga_pid": ("pid", "calm air"),
+        "fuzzy_pid_ga_robust": ("fuzzy-pid", "robust"), "ga_pid_robust": ("pid", "robust")}
+    for t, v in tv.items():
+        assert (v["a"], v["b"], v["n"]) == (t, "classic_pid", 30)
+    assert tv["fuzzy_pid_ga"]["mean_diff"] == pytest.approx(0.5, abs=1e-12)
+    assert tv["fuzzy_pid_ga_robust"]["mean_diff"] == pytest.approx(-0.25, abs=1e-12)
+    assert tv["ga_pid_robust"]["mean_diff"] == pytest.approx(sum(classic) / 30, rel=1e-12)
+    assert tv["ga_pid"]["mean_diff"] == pytest.approx(0.0, abs=0.01)
+    assert [tv[t]["beats_classic_pid"] for t in rs.TUNED] == [False, False, True, False]
+    assert tv["fuzzy_pid_ga_robust"]["verdict"] == "fuzzy PID + GA (robust) better"
+    assert tv["fuzzy_pid_ga"]["verdict"] == tv["ga_pid_robust"]["verdict"] \
+        == "classic PID better"
+    assert tv["ga_pid"]["verdict"] == "no difference resolved"
+    # a label not flown is said so, the others still paired
+    part = rs.tuned_vs_classic(samples, ["classic_pid", "fuzzy_pid_ga_robust"])
+    assert set(part) == {"fuzzy_pid_ga_robust", "not_flown"}
+    assert part["not_flown"] == ["fuzzy_pid_ga", "ga_pid", "ga_pid_robust"]
+
+
+def test_robust_extras_fly_on_the_same_samples_under_their_labels() -> None:
+    """Extras with the calm-air GA controllers' gains, labelled as the robust ones, pair with
+    classic_pid exactly as the calm-air ones do (same draws index by index); the fuzzy PID's
+    and the PID's differences are not swapped."""
+    import dataclasses
+    tuned = ROOT / "controllers" / "tuned"
+    _, fz = rs.load_extra(f"pitch=x:{tuned / 'pitch_fuzzy_pid.json'}")
+    _, pd = rs.load_extra(f"pitch=x:{tuned / 'pitch_pid.json'}")
+    extra = {"pitch": [dataclasses.replace(fz, label="fuzzy_pid_ga_robust"),
+                       dataclasses.replace(pd, label="ga_pid_robust")]}
+    d = rs.robustness_stats(samples=2, seed=5, workers=1, aircraft=("j3cub",),
+                            loops=("pitch",), extra=extra,
+                            controllers=("fuzzy_pid_ga", "ga_pid", "classic_pid"))
+    tv = d["aircraft"]["j3cub"]["loops"]["pitch"]["tuned_vs_classic"]
+    assert "not_flown" not in tv
+    for calm, robust in (("fuzzy_pid_ga", "fuzzy_pid_ga_robust"), ("ga_pid", "ga_pid_robust")):
+        assert tv[robust]["n"] == tv[calm]["n"] == 2
+        assert tv[robust]["mean_diff"] == pytest.approx(tv[calm]["mean_diff"], rel=1e-12)
+        assert tv[robust]["ci95"] == pytest.approx(tv[calm]["ci95"], rel=1e-12)
+    assert abs(tv["fuzzy_pid_ga"]["mean_diff"] - tv["ga_pid"]["mean_diff"]) > 1e-9
+    assert d["verdicts"]["j3cub"]["pitch"] == {t: v["verdict"] for t, v in tv.items()}
+    # the README block renders the four-way table from it
+    from jsbcub import docblocks
+    text = docblocks._four_way(d["aircraft"]["j3cub"]["loops"])
+    assert all(f"`{t}`" in text for t in rs.TUNED)
+    assert "Beats `classic_pid` with a 95 % interval below zero:" in text
+
+
+def test_robustness_target_flies_each_loops_robust_records() -> None:
+    """The robustness target's extras: per loop the robust fuzzy PID and the robust PID,
+    each the output of its tune_LOOP_KIND_robust target, under the label its record holds;
+    a robust label on a calm-air record or on the other kind is refused."""
+    from jsbcub.reproduce import get_target
+    argv = get_target("robustness").argv
+    extras = [argv[i + 1] for i, a in enumerate(argv) if a == "--extra"]
+    want = {(lp, rs.ROBUST_LABELS[kind]): f"controllers/tuned/robust/{lp}_{stem}.json"
+            for lp in rs.LOOPS for kind, stem in (("fuzzy-pid", "fuzzy_pid"), ("pid", "pid"))}
+    got = {}
+    for e in extras:
+        lp, rest = e.split("=", 1)
+        label, file = rest.split(":", 1)
+        got[(lp, label)] = file
+    assert got == want
+    for (lp, label), file in got.items():
+        kind = "pid" if label == "ga_pid_robust" else "fuzzy_pid"
+        t = get_target(f"tune_{lp}_{kind}_robust")
+        assert file in t.outputs.values() and "--robust" in t.argv
+        assert t.name in get_target("robustness").depends
+        if (ROOT / file).is_file():          # committed once the tune is installed
+            spec = rs.load_extra(f"{lp}={ROOT / file}")[1]
+            assert spec.label == label
+    with pytest.raises(rs.InputError, match="robust objective"):
+        rs.load_extra(
+            f"pitch=fuzzy_pid_ga_robust:{ROOT / 'controllers/tuned/pitch_fuzzy_pid.json'}")
+    with pytest.raises(rs.InputError, match="a pid record"):
+        rs.load_extra(
+            f"pitch=ga_pid_robust:{ROOT / 'controllers/tuned/robust/pitch_fuzzy_pid.json'}")

@@ -92,6 +92,30 @@ def _tuned(root: Path) -> str:
     return "\n".join(rows) + "\n"
 
 
+def _tuned_robust(root: Path) -> str:
+    """controllers/tuned/robust/: the GA records tuned on the robust objective (jsbcub tune
+    --robust K), with the turbulence seeds and the command that made each."""
+    rows = ["| file | Kp | Ki | Kd | best robust cost | generations | evaluations "
+            "| Dryden seeds | command |", "|---|---|---|---|---|---|---|---|---|"]
+    for loop in ("pitch", "roll", "yaw"):
+        for kind in ("fuzzy_pid", "pid"):
+            rel = f"controllers/tuned/robust/{loop}_{kind}.json"
+            if not (root / rel).is_file():
+                rows.append(f"| `tuned/robust/{loop}_{kind}.json` | not generated yet "
+                            f"(`jsbcub reproduce --install tune_{loop}_{kind}_robust`) "
+                            "| | | | | | | |")
+                continue
+            d = _load(root, rel)
+            c, pv = d["controller"], d["provenance"]
+            seeds = ", ".join(str(x) for x in pv.get("turbulence_seeds", []))
+            rows.append(f"| `tuned/robust/{loop}_{kind}.json` | {c['kp']:.4g} | "
+                        f"{c['ki']:.4g} | {c['kd']:.4g} | {d['best_cost']:.4e} | "
+                        f"{d['generation']} | {d['evaluations']} | {seeds} | "
+                        f"`{c['source']} --pop {pv['budget']['pop']} --gens "
+                        f"{pv['budget']['generations']}` |")
+    return "\n".join(rows) + "\n"
+
+
 def _anfis_rmse(root: Path) -> str:
     from .anfis.control import SPECS
     rows = ["| controller | output | train / check RMSE (rad) | target RMS (rad) |",
@@ -398,10 +422,41 @@ def _robustness(root: Path) -> str:
             verdicts.append(f"{lp}: {pair(cell.get('paired'))}")
             for p in cell.get("paired_extra", []):
                 verdicts.append(f"{lp}, `{p['a']}` - `{p['b']}`: {pair(p)}")
-        text += (f"\n**`{ac}`**\n\n" + "\n".join(rows) + "\n\nPaired step ITAE, "
-                 "`fuzzy_pid_ga` minus `classic_pid` (mean [bootstrap 95 %]): " +
-                 "; ".join(verdicts) + ".\n")
+        text += f"\n**`{ac}`**\n\n" + "\n".join(rows) + "\n"
+        if all("tuned_vs_classic" in cell for cell in acd["loops"].values()):
+            text += _four_way(acd["loops"])
+        else:
+            text += ("\nPaired step ITAE, `fuzzy_pid_ga` minus `classic_pid` (mean "
+                     "[bootstrap 95 %]): " + "; ".join(verdicts) + ".\n")
     return text
+
+
+def _four_way(loops: dict[str, Any]) -> str:
+    """robustness.json's four-way comparison of one aircraft: each GA-tuned controller (the
+    calm-air and the robust objective's fuzzy PID and PID) minus classic_pid."""
+    rows = ["| loop | GA-tuned | objective | minus `classic_pid`, step ITAE [bootstrap 95 %]"
+            " | n | beats `classic_pid` |", "|---|---|---|---|---|---|"]
+    wins: dict[str, list[str]] = {}
+    for lp, cell in loops.items():
+        tv = cell["tuned_vs_classic"]
+        for i, (t, p) in enumerate((t, p) for t, p in tv.items() if t != "not_flown"):
+            wins.setdefault(t, [])
+            if p["beats_classic_pid"]:
+                wins[t].append(lp)
+            d = ("no pairs" if p.get("ci95") is None else
+                 f"{p['mean_diff']:.3g} [{p['ci95'][0]:.3g}, {p['ci95'][1]:.3g}]")
+            beats = "**yes**" if p["beats_classic_pid"] else f"no: {p['verdict']}"
+            rows.append(f"| {lp if i == 0 else ''} | `{t}` | {p['objective']} | {d} | "
+                        f"{p['n']} | {beats} |")
+        if tv.get("not_flown"):
+            rows.append(f"| {lp} | not flown: "
+                        + ", ".join(f"`{t}`" for t in tv["not_flown"]) + " | | | | |")
+    summary = "; ".join(f"`{t}`: " + (", ".join(v) if v else "no loop")
+                        for t, v in wins.items())
+    return ("\nThe four-way comparison on the samples (paired step ITAE, each GA-tuned "
+            "controller minus `classic_pid`; it beats `classic_pid` only when the whole "
+            "interval lies below zero):\n\n" + "\n".join(rows)
+            + f"\n\nBeats `classic_pid` with a 95 % interval below zero: {summary}.\n")
 
 
 RENDERERS: dict[str, Callable[[Path], str]] = {
@@ -410,6 +465,7 @@ RENDERERS: dict[str, Callable[[Path], str]] = {
     "ordering": _ordering,
     "ga_vs_de": _ga_vs_de,
     "tuned": _tuned,
+    "tuned_robust": _tuned_robust,
     "anfis_rmse": _anfis_rmse,
     "schedule": _schedule,
     "modes": _modes,

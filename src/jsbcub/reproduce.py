@@ -213,6 +213,32 @@ def _anfis(name: str) -> Target:
 _TUNE_NAMES = tuple(f"tune_{a}_{k}" for a in ("pitch", "roll", "yaw")
                     for k in ("pid", "fuzzy_pid"))
 
+
+def _tune_robust(axis: str, kind: str) -> Target:
+    """GA-tune `axis`'s `kind` on the robust objective (jsbcub tune --robust 3: the mean
+    cost over calm air and 3 moderate Dryden seeds; 40 x 60, seed 1)."""
+    k = kind.replace("-", "_")
+    return Target(
+        f"tune_{axis}_{k}_robust",
+        ("{py}", "-m", "jsbcub", "tune", axis, "--controller", kind, "--robust",
+         "3", "--seed", "1", "--pop", "40", "--gens", "60", "--workers", "2", "--quiet",
+         "--out", "{out}"),
+        {f"{axis}_{k}.json": f"controllers/tuned/robust/{axis}_{k}.json"},
+        f"GA-tune the {axis} {kind} on the robust objective (calm air and 3 moderate "
+        "Dryden seeds; 40 x 60, seed 1)", ci=False,
+        depends=("classical",) if axis == "pitch" else ("classical", "axis_classic"))
+
+
+_ROBUST_TUNE_NAMES = tuple(f"tune_{a}_{k}_robust" for a in ("pitch", "roll", "yaw")
+                           for k in ("fuzzy_pid", "pid"))
+# The robustness target's extras: each loop's robust fuzzy PID and robust PID, labelled
+# apart from the comparison's calm-air fuzzy_pid_ga and ga_pid (robustness_stats.py pairs
+# them with classic_pid by these labels).
+ROBUST_LABELS = {"fuzzy_pid": "fuzzy_pid_ga_robust", "pid": "ga_pid_robust"}
+_ROBUST_EXTRAS = tuple(x for a in ("pitch", "roll", "yaw") for k in ("fuzzy_pid", "pid")
+                       for x in ("--extra", f"{a}={ROBUST_LABELS[k]}:"
+                                 f"controllers/tuned/robust/{a}_{k}.json"))
+
 TARGETS: tuple[Target, ...] = (
     Target("aircraft", ("{py}", "-m", "jsbcub", "build-aircraft", "--out", "{out}"),
            {"j3cub.xml": "aircraft/j3cub/j3cub.xml", "README.md": "aircraft/j3cub/README.md",
@@ -292,23 +318,18 @@ TARGETS: tuple[Target, ...] = (
            "examples/gym_cub.py's episodes on jsbcub/Cub-v0: a random policy's and the "
            "classic PID's return, calm and in turbulence", depends=("classical",),
            func=_gym_returns),
-    Target("tune_pitch_fuzzy_pid_robust",
-           ("{py}", "-m", "jsbcub", "tune", "pitch", "--controller", "fuzzy-pid", "--robust",
-            "3", "--seed", "1", "--pop", "40", "--gens", "60", "--workers", "2", "--quiet",
-            "--out", "{out}"),
-           {"pitch_fuzzy_pid.json": "controllers/tuned/robust/pitch_fuzzy_pid.json"},
-           "GA-tune the pitch fuzzy-pid on the robust objective (calm air and 3 moderate "
-           "Dryden seeds; 40 x 60, seed 1)", ci=False, depends=("classical",)),
+    *(_tune_robust(a, k) for a in ("pitch", "roll", "yaw") for k in ("fuzzy-pid", "pid")),
     Target("robustness", ("{py}", "scripts/robustness_stats.py", "--out", "{out}",
-                          "--samples", "200", "--seed", "1", "--workers", "2", "--extra",
-                          "pitch=controllers/tuned/robust/pitch_fuzzy_pid.json"),
+                          "--samples", "200", "--seed", "1", "--workers", "2",
+                          *_ROBUST_EXTRAS),
            {"robustness.json": "docs/results/robustness.json"},
            "the chapter-6 comparison loops in Monte Carlo (200 samples, turbulence x "
-           "parameters) on both aircraft, with the robustly tuned pitch fuzzy PID: p_meet "
-           "per requirement, divergence, the paired fuzzy PID + GA vs classic PID ITAE "
-           "verdict (about 25 min on 2 cores)", ci=False,
+           "parameters) on both aircraft, with the robustly tuned fuzzy PID and PID of each "
+           "loop: p_meet per requirement, divergence, the paired fuzzy PID + GA (calm-air "
+           "and robust objective) and robust GA PID vs classic PID ITAE verdicts (about "
+           "40 min on 2 cores)", ci=False,
            depends=("classical", "axis_classic", "geometry_twin", *_TUNE_NAMES,
-                    "tune_pitch_fuzzy_pid_robust")),
+                    *_ROBUST_TUNE_NAMES)),
     Target("docs", (), {"README.md": "README.md",
                         "controllers/README.md": "controllers/README.md",
                         "controllers/anfis/README.md": "controllers/anfis/README.md"},
@@ -316,7 +337,7 @@ TARGETS: tuple[Target, ...] = (
            depends=("comparison", "ga_vs_de", "anfis_report", "scenarios", "model",
                     "fidelity", "turbulence_spectra", "flying_qualities", "aircraft_twins",
                     "gym_returns", "robustness",
-                    *_TUNE_NAMES),
+                    *_TUNE_NAMES, *_ROBUST_TUNE_NAMES),
            func=_docs),
 )
 
