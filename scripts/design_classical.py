@@ -23,8 +23,15 @@ that every downstream flight uses. Figures: rlocus_<loop>.png with tracked branc
 (jsbcub.design.track_branches), the design lines, the root-locus poles (red squares) and the
 refined design's poles (blue diamonds).
 
-Usage: python scripts/design_classical.py [--out FILE | --install] [--plots DIR]
-(default out: runs/design/classical.json; --install replaces controllers/classical.json)
+--aircraft NAME designs the same loops, by the same rules, on another aircraft's linear model
+(e.g. j3cub_geometry, the geometry twin): its gain set is controllers/classical_NAME.json,
+which a scenario flies with ``gains = "classical_NAME"`` (the autopilot adapted to that
+aircraft).
+
+Usage: python scripts/design_classical.py [--aircraft NAME] [--out FILE | --install]
+       [--plots DIR]
+(default out: runs/design/classical.json; --install replaces controllers/classical.json, or
+controllers/classical_NAME.json for --aircraft NAME other than j3cub)
 """
 
 from __future__ import annotations
@@ -76,6 +83,11 @@ from jsbcub.sim import SimulationDiverged, Simulator
 from jsbcub.trim import trim
 
 ARTIFACT = "controllers/classical.json"
+
+
+def artifact_for(aircraft: str) -> str:
+    """The committed gain file of the design on `aircraft`."""
+    return ARTIFACT if aircraft == "j3cub" else f"controllers/classical_{aircraft}.json"
 SERVO = ct.tf([10.0], [1.0, 10.0])
 ENGINE_TAU_S = 0.3      # RPM time constant measured on the JSBSim engine (aircraft README)
 THETA_LIMIT = 0.35      # rad: altitude-hold pitch command limit (climb at ~4 m/s, alpha < 6 deg)
@@ -91,10 +103,10 @@ def _opt(fun, x0: list[float], scale: list[float]) -> np.ndarray:
     return res.x * s
 
 
-def _committed() -> dict:
-    """The loops of the committed controllers/classical.json (the previous design), {} if
-    absent: a refinement that ends worse than the previous gains keeps those."""
-    p = Path(__file__).resolve().parents[1] / ARTIFACT
+def _committed(artifact: str) -> dict:
+    """The loops of the committed gain file (the previous design), {} if absent: a
+    refinement that ends worse than the previous gains keeps those."""
+    p = Path(__file__).resolve().parents[1] / artifact
     try:
         return json.loads(p.read_text())["loops"]
     except (OSError, ValueError, KeyError):
@@ -108,9 +120,12 @@ def _pairs(poles) -> list[list[float]]:
 class _Designer:
     """Root-locus design of one loop, its refinement, both flown on JSBSim."""
 
-    def __init__(self, sim, tr, lin, ls, plots: Path) -> None:
+    def __init__(self, sim, tr, lin, ls, plots: Path, artifact: str) -> None:
         self.sim, self.tr, self.lin, self.ls, self.plots = sim, tr, lin, ls, plots
-        self.committed = _committed()
+        self.committed = _committed(artifact)
+        # on another aircraft the refinement also starts from j3cub's design (the autopilot
+        # being adapted), and keeps whichever start ends cheaper
+        self.baseline = _committed(ARTIFACT) if artifact != ARTIFACT else {}
 
     def locus(self, build, shape: dict, keys: tuple[str, ...], zeta: float,
               sigma: float | None, target: complex | None = None, wn_min: float = 0.0,
@@ -182,13 +197,13 @@ class _Designer:
         return gains, None
 
 
-def design(out: Path, plots: Path) -> dict:
-    sim = Simulator()
+def design(out: Path, plots: Path, aircraft: str = "j3cub") -> dict:
+    sim = Simulator(aircraft=aircraft)
     tr = trim(sim, 15.0, 150.0)
     lin = linearize(sim, tr)
     ls = LinearSimulation(lin, tr, dt=0.01, engine_tau_s=ENGINE_TAU_S)
     th0, v0, h0 = tr.theta_rad, tr.airspeed_mps, tr.altitude_m
-    D = _Designer(sim, tr, lin, ls, plots)
+    D = _Designer(sim, tr, lin, ls, plots, artifact_for(aircraft))
     loops: dict[str, dict] = {}
     z5, z3 = zeta_for_overshoot(5.0), zeta_for_overshoot(3.0)
 
@@ -290,7 +305,16 @@ def design(out: Path, plots: Path) -> dict:
             log = ls.fly(build(to_g(z)), refs, duration)
             return measure(log)
         z = _opt(lambda z: lin_cost(z)[0], to_x(g0), scale)
+        start = None
+        base = D.baseline.get(name, {}).get("gains")
+        if base and set(base) == set(g0):
+            zb = _opt(lambda z: lin_cost(z)[0], to_x(base), scale)
+            if lin_cost(zb)[0] < lin_cost(z)[0]:
+                z, start = zb, ("refined from j3cub's design (controllers/classical.json), "
+                                "which ended cheaper than the refinement from the root-locus "
+                                "start")
         g, note = D.keep_better(name, to_g(z), lambda x: lin_cost(x)[0], to_x)
+        note = note or start
         fig = D.figure(name, rl, zeta, sigma, title, refined=g, build=build, keys=keys)
         loops[name] = {"gains": g, "requirement": requirement, "method": method,
                        "achieved_linear": lin_cost(to_x(g))[1],
@@ -509,7 +533,7 @@ def design(out: Path, plots: Path) -> dict:
                                           "zeta_line": z5, "sigma_line": sig_b}})
 
     doc = {"provenance": provenance(extra={
-               "made_by": "scripts/design_classical.py",
+               "made_by": "scripts/design_classical.py", "aircraft": aircraft,
                "trim": {"airspeed_mps": v0, "altitude_m": h0},
                "servo": "10/(s+10)", "engine_tau_s": ENGINE_TAU_S}),
            "trim": {"theta_rad": th0, "airspeed_mps": v0, "altitude_m": h0},
@@ -567,9 +591,14 @@ def main() -> None:
     ap = script_parser(__doc__, artifact=ARTIFACT, default_out="runs/design/classical.json")
     ap.add_argument("--plots", default="runs/design/plots",
                     help="folder of the root-locus figures (default runs/design/plots)")
+    ap.add_argument("--aircraft", default="j3cub",
+                    help="aircraft designed on (default j3cub); another writes "
+                         "controllers/classical_NAME.json with --install")
     a = ap.parse_args()
-    out = artifact_path(a, ARTIFACT)
-    doc = design(out, Path(a.plots))
+    from jsbcub.resources import check_aircraft
+    aircraft = check_aircraft(a.aircraft)
+    out = artifact_path(a, artifact_for(aircraft))
+    doc = design(out, Path(a.plots), aircraft)
     for name, lp in doc["loops"].items():
         print(f"{name:<20} " + ", ".join(f"{k} {v:.4g}" for k, v in lp["gains"].items()))
     print(f"wrote {out}")

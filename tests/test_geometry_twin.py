@@ -209,3 +209,40 @@ def test_twins_table_holds_the_toml_values_and_the_modes():
     assert sp[TWIN]["wn_radps"] < 0.75 * sp["thesis"]["wn_radps"]
     md = twins_markdown(d)
     assert "| short_period |" in md and "`Cmalpha`" in md
+
+
+# -- the autopilot adapted to the twin (controllers/classical_j3cub_geometry.json) ----------
+def _fly_json(capsys, *argv: str) -> dict:
+    capsys.readouterr()
+    assert main(["fly", *argv, "--out", "", "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_adapted_pitch_loop_meets_the_step_requirement_on_the_twin(capsys):
+    """j3cub's pitch PID overshoots the 0.087 rad step on the twin far past its 10 %
+    (the twin's short period is ~0.6x j3cub's); the same design rules applied to the twin's
+    linear model (scripts/design_classical.py --aircraft j3cub_geometry) meet settling
+    <= 1.5 s and overshoot <= 10 % flown on JSBSim."""
+    j3 = _fly_json(capsys, "pitch_step", "--aircraft", TWIN)["metrics"]["theta"]
+    ad = _fly_json(capsys, "pitch_step", "--aircraft", TWIN, "--gains",
+                   "classical_j3cub_geometry")["metrics"]["theta"]
+    assert j3["overshoot_pct"] > 30.0
+    assert ad["overshoot_pct"] <= 10.0
+    assert ad["settling_time_s"] is not None and ad["settling_time_s"] <= 1.5
+
+
+def test_adapted_design_is_recorded_for_the_twin():
+    doc = json.loads((ROOT / "controllers" / "classical_j3cub_geometry.json").read_text())
+    assert doc["provenance"]["aircraft"] == TWIN
+    j3 = json.loads((ROOT / "controllers" / "classical.json").read_text())
+    assert set(doc["loops"]) == set(j3["loops"])
+    # designed on the twin's own linear model: its pitch PID differs from j3cub's
+    kp, kp_j3 = (d["loops"]["pitch_attitude_pid"]["gains"]["kp"] for d in (doc, j3))
+    assert abs(kp - kp_j3) > 0.1 * abs(kp_j3)
+
+
+def test_fly_gains_rejects_an_unknown_set(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["fly", "pitch_step", "--gains", "nope", "--out", ""])
+    assert e.value.code == 2
+    assert "classical_j3cub_geometry" in capsys.readouterr().err

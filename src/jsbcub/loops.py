@@ -130,7 +130,9 @@ def check_loop_names(loops: Sequence[str], source: str) -> None:
 # -- gain sets -------------------------------------------------------------------------------
 def load_gains(name: str) -> dict[str, dict[str, float]]:
     """Gains per loop from controllers/<name>.json ("classical": designed by
-    scripts/design_classical.py; "thesis": the thesis's own, docs/thesis.md#classical-loops)."""
+    scripts/design_classical.py; "thesis": the thesis's own, docs/thesis.md#classical-loops;
+    "classical_<aircraft>": designed by the same script on another aircraft, e.g. the
+    geometry twin)."""
     path = controllers_dir() / f"{name}.json"
     if not path.is_file():
         raise FileNotFoundError(f"gain file not found: {path} (run scripts/design_classical.py"

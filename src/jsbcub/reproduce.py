@@ -248,6 +248,14 @@ TARGETS: tuple[Target, ...] = (
                          "{out}/classical.json", "--plots", "{out}/plots"),
            {"classical.json": "controllers/classical.json"},
            "design the chapter-5 classical loops on the linear model", depends=("aircraft",)),
+    Target("classical_geometry", ("{py}", "scripts/design_classical.py", "--aircraft",
+                                  "j3cub_geometry", "--out",
+                                  "{out}/classical_j3cub_geometry.json", "--plots",
+                                  "{out}/plots"),
+           {"classical_j3cub_geometry.json": "controllers/classical_j3cub_geometry.json"},
+           "the same chapter-5 design rules on the geometry twin's linear model: the "
+           "autopilot adapted to it (gains = \"classical_j3cub_geometry\")", ci=False,
+           depends=("geometry_twin",)),
     Target("axis_classic", ("{py}", "scripts/design_axis_pid.py", "--out",
                             "{out}/axis_classic.json"),
            {"axis_classic.json": "controllers/axis_classic.json"},
@@ -330,13 +338,21 @@ TARGETS: tuple[Target, ...] = (
            "40 min on 2 cores)", ci=False,
            depends=("classical", "axis_classic", "geometry_twin", *_TUNE_NAMES,
                     *_ROBUST_TUNE_NAMES)),
+    Target("robustness_scenarios", ("{py}", "scripts/scenario_robustness.py", "--out",
+                                    "{out}", "--samples", "200", "--seed", "1", "--workers",
+                                    "2"),
+           {"robustness_scenarios.json": "docs/results/robustness_scenarios.json"},
+           "the chapter-5 scenarios in Monte Carlo (200 samples; j3cub turbulence x "
+           "parameters, the geometry twin turbulence) on both aircraft: p_meet per "
+           "requirement, divergence, beside the nominal calm-air flight (about 35 min on 2 "
+           "cores)", ci=False, depends=("classical", "geometry_twin")),
     Target("docs", (), {"README.md": "README.md",
                         "controllers/README.md": "controllers/README.md",
                         "controllers/anfis/README.md": "controllers/anfis/README.md"},
            "the numbers quoted in the READMEs (generated blocks, jsbcub.docblocks)",
            depends=("comparison", "ga_vs_de", "anfis_report", "scenarios", "model",
                     "fidelity", "turbulence_spectra", "flying_qualities", "aircraft_twins",
-                    "gym_returns", "robustness",
+                    "gym_returns", "robustness", "robustness_scenarios",
                     *_TUNE_NAMES, *_ROBUST_TUNE_NAMES),
            func=_docs),
 )

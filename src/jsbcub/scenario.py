@@ -8,7 +8,8 @@ allowed), never evaluated as code.
     [trim]        airspeed_mps = 15.0, altitude_m = 150.0
     [initial]     offsets from the trim state: altitude_m, airspeed_mps, theta_rad, phi_rad,
                   psi_rad, beta_rad, or "eigenvector" = "dutch_roll" (real part, scaled)
-    [controller]  gains = "classical" (controllers/classical.json) | "thesis"
+    [controller]  gains = "classical" (controllers/classical.json) | "thesis" |
+                  "classical_j3cub_geometry" (the same design on the geometry twin)
                   loops = ["pitch_attitude_pid", "airspeed_hold", ...]
     [environment] passed to jsbcub.environment.Environment.from_dict
     [[command]]   signal = "theta" | "altitude" | "airspeed" | "heading" | "phi" | "beta" |

@@ -164,8 +164,15 @@ LoopName = Annotated[str, Field(max_length=80, description="a loop of the regist
                                 "anfis:<name>), checked there by jsbcub.scenario.parse_scenario")]
 
 
+GAIN_SETS = ("classical", "thesis", "classical_j3cub_geometry")
+"""The gain sets a scenario may fly (controllers/<set>.json)."""
+
+
 class ControllerTable(Strict):
-    gains: Literal["classical", "thesis"] = "classical"
+    gains: Literal[GAIN_SETS] = Field(  # type: ignore[valid-type]
+        "classical", description="the gain set: classical (controllers/classical.json, "
+        "designed on j3cub), thesis (the thesis's own), classical_j3cub_geometry (the same "
+        "design rules on the geometry twin: the autopilot adapted to it)")
     loops: Annotated[list[LoopName], Field(max_length=32)] = []
 
 

@@ -36,6 +36,9 @@ def cmd_fly(args: argparse.Namespace) -> int:
 
         from .args import aircraft_of
         sc = dataclasses.replace(sc, aircraft=aircraft_of(args))
+    if args.gains is not None:           # --gains overrides the scenario's gain set
+        import dataclasses
+        sc = dataclasses.replace(sc, gains=args.gains)
     if args.out is None:
         out = _default_out("out/fly", sc.name)
     else:
@@ -92,6 +95,11 @@ def add_parsers(sub: Any) -> None:
     sp.add_argument("--json", action="store_true",
                     help="print the metrics (with provenance) as one JSON object")
     add_turbulence(sp, True, "the scenario's own seed")
+    from ..schema import GAIN_SETS
+    sp.add_argument("--gains", default=None, choices=GAIN_SETS,
+                    help="gain set flown instead of the scenario's [controller] gains: "
+                         "classical, thesis or classical_j3cub_geometry (the classical "
+                         "design made on the geometry twin)")
     sp.add_argument("--aircraft", default=None, metavar="NAME",
                     help="aircraft under aircraft/ flown instead of the scenario's own "
                          "`aircraft` (default: the scenario's, j3cub if it names none)")
