@@ -246,3 +246,27 @@ def test_fly_gains_rejects_an_unknown_set(capsys):
         main(["fly", "pitch_step", "--gains", "nope", "--out", ""])
     assert e.value.code == 2
     assert "classical_j3cub_geometry" in capsys.readouterr().err
+
+
+def test_montecarlo_gains_flies_the_adapted_autopilot(tmp_path):
+    """--gains on a scenario's Monte Carlo: the run's identity names the gain set, the
+    sample flies it (the twin's pitch step meets its requirement only with the adapted
+    gains) and the worst samples' scenario files pin it."""
+    from jsbcub.montecarlo import run_montecarlo
+    runs = {g: run_montecarlo("pitch_step", 1, 0, uncertainty="none", aircraft=TWIN,
+                              backend="serial", gains=g, out=tmp_path / g, worst=1)
+            for g in ("classical", "classical_j3cub_geometry")}
+    assert runs["classical_j3cub_geometry"].run["gains"] == "classical_j3cub_geometry"
+    met = {g: mc.samples[0]["requirements"] for g, mc in runs.items()}
+    assert met["classical_j3cub_geometry"] == {"theta_settling": True, "theta_overshoot": True}
+    assert met["classical"]["theta_overshoot"] is False
+    worst = list((tmp_path / "classical_j3cub_geometry" / "worst").glob("*.toml"))
+    assert worst and 'gains = "classical_j3cub_geometry"' in worst[0].read_text()
+
+
+@pytest.mark.parametrize("target,gains", [("pitch_step", "nope"), ("compare:pitch", "classical")])
+def test_montecarlo_gains_bad_input_exits_2(capsys, tmp_path, target, gains):
+    assert main(["montecarlo", target, "--samples", "1", "--seed", "0", "--gains", gains,
+                 "--out", str(tmp_path / "mc")]) == 2
+    assert "--gains" in capsys.readouterr().err
+    assert not (tmp_path / "mc").exists()

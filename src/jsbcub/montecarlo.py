@@ -538,8 +538,18 @@ def _enc(v: float) -> float | str:
 
 
 # -- the run -----------------------------------------------------------------------------------
-def _resolve_target(target: str, controllers: Sequence[str]) -> tuple[Any, dict[str, Any]]:
-    """The target object and its identity (for the checkpoint and provenance)."""
+def _resolve_target(target: str, controllers: Sequence[str], gains: str | None = None
+                    ) -> tuple[Any, dict[str, Any]]:
+    """The target object and its identity (for the checkpoint and provenance); `gains`
+    replaces a scenario's gain set (its identity then names it)."""
+    if gains is not None:
+        from .schema import GAIN_SETS
+        if target.startswith("compare:"):
+            raise InputError(f"--gains applies to scenarios, not to comparison loop {target!r}"
+                             f" (its controllers are --controllers)")
+        if gains not in GAIN_SETS:
+            raise InputError(f"--gains {gains!r}: unknown gain set; valid: "
+                             f"{', '.join(GAIN_SETS)}")
     if target.startswith("compare:"):
         from .axes import AXES, AXIS_REQUIREMENTS, comparison_specs, get_axis
         name = target.split(":", 1)[1]
@@ -570,6 +580,9 @@ def _resolve_target(target: str, controllers: Sequence[str]) -> tuple[Any, dict[
     path = resolve_scenario(target)
     sc = load_scenario(path)
     raw = read_toml(path, "scenario TOML file")
+    if gains is not None:         # the worst samples' scenario files fly it too
+        sc = dataclasses.replace(sc, gains=gains)
+        raw = dict(raw) | {"controller": dict(raw.get("controller") or {}) | {"gains": gains}}
     derived = _step_requirements(sc)
     if sc.requirements:
         reqs = tuple(sc.requirements)
@@ -585,6 +598,8 @@ def _resolve_target(target: str, controllers: Sequence[str]) -> tuple[Any, dict[
         raise InputError(f"{path}: requirement: repeated names; valid: one name each")
     ident = {"target": str(path), "scenario_sha256": hashlib.sha256(
         Path(path).read_bytes()).hexdigest()}
+    if gains is not None:
+        ident["gains"] = gains
     return _ScenarioTarget(sc, raw, reqs), ident
 
 
@@ -681,8 +696,8 @@ def run_montecarlo(target: str, samples: int, seed: int, *, uncertainty: str = "
                    scheduler: str | None = None, out: Path | str | None = None,
                    resume: bool = False, stop_after: int | None = None,
                    progress: Callable[[str], None] | None = None, worst: int = 3,
-                   batch: int | None = None, provenance: dict[str, Any] | None = None
-                   ) -> MonteCarlo:
+                   batch: int | None = None, provenance: dict[str, Any] | None = None,
+                   gains: str | None = None) -> MonteCarlo:
     """Fly `samples` samples of `target` (a scenario file or name, or ``compare:LOOP``) and
     summarise them. aircraft: the aircraft flown (default: a scenario's own ``aircraft``,
     else j3cub); its coefficient ranges are the ones drawn from. backend: "serial" (this
@@ -692,7 +707,9 @@ def run_montecarlo(target: str, samples: int, seed: int, *, uncertainty: str = "
     the outputs are written at the end; `resume` continues the checkpoint in `out` (the
     same options required). `stop_after`: stop once that many samples are done (the
     checkpoint stays; for tests and staged runs). `progress`: a callable receiving one line
-    per batch (count, divergences, elapsed, ETA)."""
+    per batch (count, divergences, elapsed, ETA). `gains`: a gain set flown instead of a
+    scenario's own (jsbcub.schema.GAIN_SETS, e.g. classical_j3cub_geometry, the autopilot
+    adapted to the geometry twin)."""
     from .ga.evaluators import DaskEvaluator, ProcessPoolEvaluator, SerialEvaluator
     from .io import check_out_dir, write_text
     from .resources import check_aircraft
@@ -705,7 +722,7 @@ def run_montecarlo(target: str, samples: int, seed: int, *, uncertainty: str = "
         raise InputError("--scheduler needs the Dask backend (--dask)")
     if resume and out is None:
         raise InputError("--resume needs --out DIR (the folder holding the checkpoint)")
-    tgt, ident = _resolve_target(target, controllers)
+    tgt, ident = _resolve_target(target, controllers, gains)
     if aircraft is None:          # a scenario's own aircraft key, else the default
         aircraft = check_aircraft(getattr(getattr(tgt, "scenario", None), "aircraft",
                                           None) or "j3cub")

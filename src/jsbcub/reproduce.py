@@ -256,6 +256,11 @@ TARGETS: tuple[Target, ...] = (
            "the same chapter-5 design rules on the geometry twin's linear model: the "
            "autopilot adapted to it (gains = \"classical_j3cub_geometry\")", ci=False,
            depends=("geometry_twin",)),
+    Target("twin_autopilot", ("{py}", "scripts/twin_autopilot.py", "--out", "{out}"),
+           {"twin_autopilot.json": "docs/results/twin_autopilot.json"},
+           "the chapter-5 scenarios' nominal flights on the geometry twin with j3cub's "
+           "autopilot and with the one adapted to the twin, against their requirements",
+           depends=("classical", "classical_geometry", "geometry_twin")),
     Target("axis_classic", ("{py}", "scripts/design_axis_pid.py", "--out",
                             "{out}/axis_classic.json"),
            {"axis_classic.json": "controllers/axis_classic.json"},

@@ -40,6 +40,7 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
     prov = command_provenance(args, seeds={"montecarlo": args.seed})
     mc = run_montecarlo(args.target, args.samples, args.seed, uncertainty=args.uncertainty,
                         aircraft=args.aircraft, controllers=args.controllers or (),
+                        gains=args.gains,
                         backend=backend, workers=args.workers or None,
                         scheduler=args.scheduler, out=out, resume=args.resume,
                         progress=None if args.json else progress_to_stderr,
@@ -87,6 +88,10 @@ def add_parsers(sub: Any) -> None:
     sp.add_argument("--aircraft", default=None, metavar="NAME",
                     help="aircraft flown (default: the scenario's own, else j3cub); the "
                          "coefficient ranges drawn from are its coefficients.toml's")
+    sp.add_argument("--gains", default=None, metavar="SET",
+                    help="a scenario's gain set flown instead of its own: classical, thesis "
+                         "or classical_j3cub_geometry (the classical design made on the "
+                         "geometry twin)")
     sp.add_argument("--uncertainty", choices=("none", "turbulence", "params", "all"),
                     default="all", help="what varies between samples (default all)")
     sp.add_argument("--controllers", type=_controllers, default=None,
