@@ -270,3 +270,14 @@ def test_montecarlo_gains_bad_input_exits_2(capsys, tmp_path, target, gains):
                  "--out", str(tmp_path / "mc")]) == 2
     assert "--gains" in capsys.readouterr().err
     assert not (tmp_path / "mc").exists()
+
+
+def test_anfis_fly_takes_aircraft(capsys):
+    """The ANFIS pitch controller (trained on j3cub) flown on the twin: the twin's slower,
+    less damped short period makes the same controller overshoot far more."""
+    out = {}
+    for ac in ("j3cub", TWIN):
+        capsys.readouterr()
+        assert main(["anfis", "fly", "pitch", "--aircraft", ac, "--json"]) == 0
+        out[ac] = json.loads(capsys.readouterr().out)["metrics"]["theta"]["overshoot_pct"]
+    assert out[TWIN] > out["j3cub"] + 20.0

@@ -4,7 +4,8 @@
     jsbcub anfis train NAME [--epochs 30] [--seed 1] [--flights N] [--duration S]
                             [--record] [--out DIR] [--no-plots] [--install] [--json]
     jsbcub anfis fly NAME [--scenario FILE | --manoeuvre KIND] [--airspeed 15]
-                          [--altitude 150] [--compare] [--models-dir DIR] [--out DIR]
+                          [--altitude 150] [--aircraft NAME] [--compare]
+                          [--models-dir DIR] [--out DIR]
                           [--json] [--turbulence [SEED]]
 
 ``train`` records the controller's data from the classical autopilot (or reuses a
@@ -96,6 +97,9 @@ def add_parsers(subparsers: Any) -> None:
                    help="trim airspeed of the manoeuvre, m/s (default 15)")
     f.add_argument("--altitude", type=altitude, default=150.0,
                    help="trim altitude of the manoeuvre, m (default 150)")
+    f.add_argument("--aircraft", default=None, metavar="NAME",
+                   help="aircraft under aircraft/ flown (default: the scenario's own, j3cub "
+                        "if it names none); the controller stays the one trained on j3cub")
     f.add_argument("--compare", action="store_true", help="also fly the classical teacher")
     f.add_argument("--models-dir", default=None,
                    help="input: folder of the trained NAME.json (default controllers/anfis)")
@@ -252,6 +256,12 @@ def _fly(args: argparse.Namespace) -> int:
     from ..scenario import run_scenario
     get_spec(args.name)
     sc, teacher = _scenarios(args)
+    if args.aircraft is not None:        # --aircraft overrides the scenario's `aircraft`
+        import dataclasses
+
+        from .args import aircraft_of
+        ac = aircraft_of(args)
+        sc, teacher = (dataclasses.replace(x, aircraft=ac) for x in (sc, teacher))
     out = check_out_dir(args.out) if args.out else None
     turb = sc.environment.get("turbulence") or {}
     src = Path(sc.source) if Path(sc.source).is_file() else None
