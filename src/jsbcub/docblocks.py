@@ -431,6 +431,79 @@ def _robustness(root: Path) -> str:
     return text
 
 
+def _robustness_scenarios(root: Path) -> str:
+    """The chapter-5 scenarios in Monte Carlo on both aircraft
+    (docs/results/robustness_scenarios.json, scripts/scenario_robustness.py): per aircraft a
+    table scenario x (each requirement's p_meet, all, diverged, nominal), then per aircraft
+    which scenarios fail, nominal and in Monte Carlo, and by which metric."""
+    rel = "docs/results/robustness_scenarios.json"
+    if not (root / rel).is_file():
+        return (f"Not generated yet: `{rel}` comes from `jsbcub reproduce --install "
+                "robustness_scenarios` (`scripts/scenario_robustness.py`).\n")
+    d = _load(root, rel)
+
+    def unit(metric: str) -> str:
+        if metric.endswith("_s"):
+            return " s"
+        if metric.endswith("_pct"):
+            return " %"
+        if metric.endswith("_deg"):
+            return " deg"
+        if metric.endswith("_error"):
+            return {"airspeed": " m/s", "altitude": " m"}.get(metric.split(".")[0], " rad")
+        return ""
+
+    def bound(r: dict[str, Any]) -> str:
+        u = unit(r["metric"])
+        return " and ".join(f"{op} {r[k]:g}{u}" for k, op in (("min", ">="), ("max", "<="))
+                            if r.get(k) is not None)
+
+    def num(v: float | None, metric: str) -> str:
+        return "none" if v is None else f"{v:.3g}{unit(metric)}"
+
+    unc = ", ".join(f"`{ac}` {m}" for ac, m in d["uncertainty"].items())
+    reqs = "; ".join(f"{n}: " + ", ".join(f"{r['name']} (`{r['metric']}` {bound(r)})"
+                                          for r in rs)
+                     for n, rs in d["requirements"].items())
+    text = (f"{d['samples']} samples per scenario and aircraft (seed {d['seed']}; "
+            f"`jsbcub montecarlo SCENARIO --aircraft A --uncertainty MODE`: {unc}). "
+            f"Requirements (`jsbcub.montecarlo.DEFAULT_REQUIREMENTS`, from "
+            f"`controllers/classical.json`): {reqs}. Each cell: p_meet [Wilson 95 %] of the "
+            "scenario's requirements in order; \"nominal\": the single calm-air flight with "
+            "nominal parameters on that aircraft meets all of them (on `j3cub` the flight "
+            "of `docs/results/scenarios.json`). A 2 % settling band is rarely held in "
+            "moderate turbulence, so settling requirements are seldom met in the samples "
+            f"(`{rel}`, `scripts/scenario_robustness.py`).\n")
+    for ac, acd in d["aircraft"].items():
+        rows = ["| scenario | requirements: p_meet [95 %] | all | diverged | nominal |",
+                "|---|---|---|---|---|"]
+        for n, c in acd["scenarios"].items():
+            cells = "; ".join(f"{k} {v['p_meet']:.2f} [{v['ci95'][0]:.2f}, "
+                              f"{v['ci95'][1]:.2f}]" for k, v in c["requirements"].items())
+            a = c["all_requirements"]
+            rows.append(f"| {n} | {cells} | {a['p_meet']:.2f} [{a['ci95'][0]:.2f}, "
+                        f"{a['ci95'][1]:.2f}] | {c['diverged_fraction']:.3f} | "
+                        f"{'yes' if c['nominal']['all_requirements'] else 'no'} |")
+        sc = acd["scenarios"]
+        nom = "; ".join(
+            f"{n} (" + ", ".join(f"`{m['metric']}` {num(m['value'], m['metric'])}, "
+                                 f"required {m['bound']}"
+                                 for m in sc[n]["why"]["nominal_missed"]) + ")"
+            for n in acd["fails"]["nominal"]) or "none"
+        mc = "; ".join(
+            f"{n} (all {sc[n]['all_requirements']['p_meet']:.2f}; least met "
+            f"{w['requirement']} {w['p_meet']:.2f}: median `{w['metric']}` "
+            f"{num(w['median'], w['metric'])}, required {w['bound']}"
+            + (f"; no value in {w['missing']} of {sc[n]['samples']} samples"
+               if w["missing"] else "") + ")"
+            for n in acd["fails"]["montecarlo"] for w in (sc[n]["why"]["least_met"],)) \
+            or "none"
+        text += (f"\n**`{ac}`** ({acd['uncertainty']})\n\n" + "\n".join(rows)
+                 + f"\n\n`{ac}` fails nominally: {nom}. All requirements met in fewer than "
+                 f"{d['fails_below']:.0%} of the samples: {mc}.\n")
+    return text
+
+
 def _four_way(loops: dict[str, Any]) -> str:
     """robustness.json's four-way comparison of one aircraft: each GA-tuned controller (the
     calm-air and the robust objective's fuzzy PID and PID) minus classic_pid."""
@@ -461,6 +534,7 @@ def _four_way(loops: dict[str, Any]) -> str:
 
 RENDERERS: dict[str, Callable[[Path], str]] = {
     "robustness": _robustness,
+    "robustness_scenarios": _robustness_scenarios,
     "twins": _twins,
     "ordering": _ordering,
     "ga_vs_de": _ga_vs_de,
