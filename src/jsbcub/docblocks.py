@@ -504,6 +504,40 @@ def _robustness_scenarios(root: Path) -> str:
     return text
 
 
+def _twin_autopilot(root: Path) -> str:
+    """The chapter-5 scenarios' nominal flights on the twin with j3cub's autopilot and with the
+    one adapted to the twin, beside j3cub (docs/results/twin_autopilot.json): a table of each
+    requirement's value and verdict per flight, then what each flight meets and misses."""
+    rel = "docs/results/twin_autopilot.json"
+    d = _load(root, rel)
+    names = {"j3cub/classical": "`j3cub`, its autopilot",
+             "j3cub_geometry/classical": "twin, j3cub's autopilot",
+             "j3cub_geometry/classical_j3cub_geometry": "twin, adapted autopilot"}
+    flights = d["flights"]
+    rows = ["| scenario | requirement | " + " | ".join(names.get(f, f) for f in flights) + " |",
+            "|---|---|" + "---|" * len(flights)]
+
+    def cell(r: dict[str, Any]) -> str:
+        v = "none" if r["value"] is None else f"{r['value']:.3g}"
+        return f"{v} {'meets' if r['met'] else '**misses**'}"
+    for n, sc in d["scenarios"].items():
+        first = sc[flights[0]]["requirements"]
+        for i, r in enumerate(first):
+            rows.append(f"| {n} | `{r['metric']}` {r['bound']} | "
+                        + " | ".join(cell(sc[f]["requirements"][i]) for f in flights) + " |")
+    lines = []
+    for f in flights:
+        s = d["summary"][f]
+        miss = "; ".join(f"{n} ({', '.join(r['name'] for r in rs)})"
+                         for n, rs in s["misses"].items()) or "none"
+        lines.append(f"* {names.get(f, f)}: meets every requirement in {len(s['meets'])} of "
+                     f"{len(d['scenarios'])} scenarios; misses {miss}.")
+    return ("Nominal calm-air flights (`scripts/twin_autopilot.py`, `" + rel + "`; the "
+            "requirements of `jsbcub.montecarlo.DEFAULT_REQUIREMENTS`; \"none\": the "
+            "signal never settles into its 2 % band):\n\n" + "\n".join(rows) + "\n\n"
+            + "\n".join(lines) + "\n")
+
+
 def _four_way(loops: dict[str, Any]) -> str:
     """robustness.json's four-way comparison of one aircraft: each GA-tuned controller (the
     calm-air and the robust objective's fuzzy PID and PID) minus classic_pid."""
@@ -535,6 +569,7 @@ def _four_way(loops: dict[str, Any]) -> str:
 RENDERERS: dict[str, Callable[[Path], str]] = {
     "robustness": _robustness,
     "robustness_scenarios": _robustness_scenarios,
+    "twin_autopilot": _twin_autopilot,
     "twins": _twins,
     "ordering": _ordering,
     "ga_vs_de": _ga_vs_de,
