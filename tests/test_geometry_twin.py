@@ -281,3 +281,23 @@ def test_anfis_fly_takes_aircraft(capsys):
         assert main(["anfis", "fly", "pitch", "--aircraft", ac, "--json"]) == 0
         out[ac] = json.loads(capsys.readouterr().out)["metrics"]["theta"]["overshoot_pct"]
     assert out[TWIN] > out["j3cub"] + 20.0
+
+
+def test_anfis_train_records_the_chosen_aircraft(tmp_path, capsys):
+    """anfis train --aircraft: the data are recorded on that aircraft under its own
+    classical design (the twin's adapted gains), named in the data's provenance; a j3cub
+    data file is not reused for it; --install refuses another aircraft (exit 2)."""
+    from jsbcub.anfis.data import Dataset
+    args = ["anfis", "train", "pitch", "--flights", "2", "--duration", "8", "--epochs", "1",
+            "--no-plots", "--json"]
+    for ac in ("j3cub", TWIN):
+        assert main([*args, "--aircraft", ac, "--out", str(tmp_path / ac)]) == 0
+    capsys.readouterr()
+    data = {ac: Dataset.load(tmp_path / ac / "data" / "pitch.npz") for ac in ("j3cub", TWIN)}
+    p = data[TWIN].provenance
+    assert p["aircraft"] == TWIN and "aircraft" not in data["j3cub"].provenance
+    assert p["teacher"]["gains_file"] == "controllers/classical_j3cub_geometry.json"
+    assert data[TWIN].X.shape == data["j3cub"].X.shape
+    assert float(abs(data[TWIN].Y - data["j3cub"].Y).max()) > 1e-3   # another aircraft flew
+    assert main([*args, "--aircraft", TWIN, "--install"]) == 2
+    assert "--install" in capsys.readouterr().err

@@ -145,6 +145,15 @@ def load_gains(name: str) -> dict[str, dict[str, float]]:
     return gains
 
 
+def classical_gains_for(aircraft: str) -> str:
+    """The classical gain set designed for `aircraft`: ``classical`` for j3cub,
+    ``classical_<aircraft>`` when scripts/design_classical.py --aircraft made one (e.g. the
+    geometry twin's), else j3cub's ``classical``."""
+    if aircraft != "j3cub" and (controllers_dir() / f"classical_{aircraft}.json").is_file():
+        return f"classical_{aircraft}"
+    return "classical"
+
+
 # -- the loops of the classical and the scheduled autopilot ----------------------------------
 def _pitch(g: Gains, name: str) -> Loop:
     lp = PitchAttitude(g[name]["kp"], g[name]["ki"], g[name].get("kd", 0.0))

@@ -520,12 +520,16 @@ def _n_check(spec: ControllerSpec, n_flights: int) -> int:
 def record_dataset(name: str, seed: int = 1, *, n_flights: int | None = None,
                    flight_duration_s: float | None = None, airspeed_mps: float = 15.0,
                    altitude_m: float = 150.0, log_every: int = 6,
-                   progress: Callable[[str], None] | None = None) -> Dataset:
+                   progress: Callable[[str], None] | None = None,
+                   aircraft: str = "j3cub") -> Dataset:
     """Fly the teacher of controller ``name`` ``n_flights`` times with excited references
-    (module docstring) and return the recorded :class:`Dataset` (not saved)."""
+    (module docstring) and return the recorded :class:`Dataset` (not saved). `aircraft`:
+    the aircraft flown; its teacher is its own classical design
+    (:func:`jsbcub.loops.classical_gains_for`), and the provenance names both (the key
+    ``aircraft`` is absent for j3cub)."""
     from ..environment import Environment
     from ..kernel import offset_references, run_flight, start_at
-    from ..loops import build_autopilot, load_gains
+    from ..loops import build_autopilot, classical_gains_for, load_gains
     from ..provenance import provenance
     from ..sim import Simulator
     from ..trim import trim
@@ -543,7 +547,8 @@ def record_dataset(name: str, seed: int = 1, *, n_flights: int | None = None,
                          f"valid: ({LEAD_S + 1.0:g}, 3600] s")
     if isinstance(log_every, bool) or not isinstance(log_every, int) or log_every < 1:
         raise ValueError(f"log_every = {log_every!r} must be an integer >= 1")
-    gains = load_gains("classical")
+    gset = classical_gains_for(aircraft)
+    gains = load_gains(gset)
     fparams = _feature_params(gains)
     n_check = _n_check(spec, n_flights)
     check = sorted(int(i) for i in np.random.default_rng([seed, 999_999]).choice(
@@ -561,10 +566,10 @@ def record_dataset(name: str, seed: int = 1, *, n_flights: int | None = None,
         if rng.random() < TURBULENT_FRACTION:
             turb = {"model": "dryden", "w20_mps": float(rng.uniform(*W20_RANGE_MPS)),
                     "seed": training_turbulence_seed(seed, k)}
-        sim = Simulator()
+        sim = Simulator(aircraft=aircraft)
         tr = trim(sim, airspeed=airspeed_mps, altitude=altitude_m)
         start_at(sim, tr.state, tr.inputs)
-        teacher = build_autopilot(list(spec.teacher_loops), "classical", tr)
+        teacher = build_autopilot(list(spec.teacher_loops), gset, tr)
         if p_limit is not None:          # the roll loop as heading hold flies it
             for lp in teacher.loops:
                 if isinstance(lp, RollAttitude):
@@ -603,7 +608,7 @@ def record_dataset(name: str, seed: int = 1, *, n_flights: int | None = None,
                  "throttle": tr.throttle, "elevator_rad": tr.elevator_rad,
                  "aileron_rad": tr.aileron_rad, "rudder_rad": tr.rudder_rad},
         "teacher": {"loops": list(spec.teacher_loops), "replaced": list(spec.replaces),
-                    "gains_file": "controllers/classical.json",
+                    "gains_file": f"controllers/{gset}.json",
                     "gains": _teacher_gains(spec, gains)},
         "excitation": {"signals": list(spec.excite), "injected_on": list(spec.inject),
                        "ranges": {s: EXCITATION[s] for s in (*spec.excite, *spec.inject)},
@@ -615,6 +620,8 @@ def record_dataset(name: str, seed: int = 1, *, n_flights: int | None = None,
         "check_flights": check, "flights": flights,
         "provenance": provenance(seeds={"data": seed}),    # the volatile part: when, by what
     }
+    if aircraft != "j3cub":
+        prov["aircraft"] = aircraft
     return Dataset(X=np.concatenate(xs), Y=np.concatenate(ys), flight=np.concatenate(fl),
                    time_s=np.concatenate(ts), features=spec.features, targets=spec.channels,
                    provenance=prov)

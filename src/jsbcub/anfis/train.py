@@ -71,8 +71,8 @@ def train_controller(name: str, *, epochs: int = 30, seed: int = 1,
                      directory: Path | str | None = None, n_flights: int | None = None,
                      flight_duration_s: float | None = None, record: bool = False,
                      step_size: float = 0.01, progress: Any = None,
-                     data_dirs: Sequence[Path | str] = (), command: str | None = None
-                     ) -> dict[str, Any]:
+                     data_dirs: Sequence[Path | str] = (), command: str | None = None,
+                     aircraft: str = "j3cub") -> dict[str, Any]:
     """Record (or reuse) the controller's data, train one ANFIS per output, write
     ``<models dir>/<name>.json``; return a summary (RMSE per output, sample counts, files).
 
@@ -83,7 +83,9 @@ def train_controller(name: str, *, epochs: int = 30, seed: int = 1,
     ``record=True``). ``seed`` drives the excitation, turbulence and the
     split; training itself is deterministic (MFs initialised on the data range).
     The controller's ``provenance`` (:func:`jsbcub.provenance.provenance`, `command` its
-    command line) names the data file relative to the controller file (``data/<name>.npz``)."""
+    command line) names the data file relative to the controller file (``data/<name>.npz``).
+    `aircraft`: the aircraft whose teacher is recorded (:func:`jsbcub.anfis.data.record_dataset`;
+    a data file is reused only if it was recorded on it)."""
     from ..provenance import provenance
     from .data import Dataset, recipe, record_dataset
 
@@ -105,7 +107,8 @@ def train_controller(name: str, *, epochs: int = 30, seed: int = 1,
         p = old.provenance
         if (p.get("seed") == seed and p.get("n_flights") == n_flights
                 and p.get("flight_duration_s") == float(duration)
-                and p.get("recipe") == recipe(name)):
+                and p.get("recipe") == recipe(name)
+                and p.get("aircraft", "j3cub") == aircraft):
             ds = old
             if src_path.resolve() != data_path.resolve():
                 ds.save(data_path)              # the same bytes, in this models folder
@@ -113,7 +116,8 @@ def train_controller(name: str, *, epochs: int = 30, seed: int = 1,
     recorded = ds is None
     if ds is None:
         ds = record_dataset(name, seed=seed, n_flights=n_flights,
-                            flight_duration_s=duration, progress=progress)
+                            flight_duration_s=duration, progress=progress,
+                            aircraft=aircraft)
         ds.save(data_path)
     data_sha = _sha256(data_path)
     outputs, summary_out = [], {}
@@ -159,7 +163,7 @@ def train_controller(name: str, *, epochs: int = 30, seed: int = 1,
             "train_flights": dp["train_flights"], "check_flights": dp["check_flights"],
             "results": summary_out,
             "thesis_train_rmse": THESIS_RMSE[spec.axis],
-        }),
+        } | ({"aircraft": aircraft} if aircraft != "j3cub" else {})),
     }
     path = write_json(d / f"{name}.json", doc)
     return {"name": name, "file": str(path), "data": str(data_path), "recorded": recorded,

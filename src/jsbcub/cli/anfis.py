@@ -3,6 +3,7 @@
     jsbcub anfis list
     jsbcub anfis train NAME [--epochs 30] [--seed 1] [--flights N] [--duration S]
                             [--record] [--out DIR] [--no-plots] [--install] [--json]
+                            [--aircraft NAME]
     jsbcub anfis fly NAME [--scenario FILE | --manoeuvre KIND] [--airspeed 15]
                           [--altitude 150] [--aircraft NAME] [--compare]
                           [--models-dir DIR] [--out DIR]
@@ -78,6 +79,9 @@ def add_parsers(subparsers: Any) -> None:
     t.add_argument("--install", action="store_true",
                    help="also replace the committed controllers/anfis/NAME.json and "
                         "data/NAME.{npz,json}")
+    t.add_argument("--aircraft", default=None, metavar="NAME",
+                   help="aircraft whose classical teacher is recorded (default j3cub; "
+                        "another flies its own design classical_NAME if there is one)")
     t.add_argument("--json", action="store_true",
                    help="print the summary (with provenance) as JSON")
     f = sub.add_parser(
@@ -99,7 +103,9 @@ def add_parsers(subparsers: Any) -> None:
                    help="trim altitude of the manoeuvre, m (default 150)")
     f.add_argument("--aircraft", default=None, metavar="NAME",
                    help="aircraft under aircraft/ flown (default: the scenario's own, j3cub "
-                        "if it names none); the controller stays the one trained on j3cub")
+                        "if it names none), its classical loops its own design "
+                        "(classical_NAME if there is one); the ANFIS controller is the one in "
+                        "--models-dir (the committed ones are trained on j3cub)")
     f.add_argument("--compare", action="store_true", help="also fly the classical teacher")
     f.add_argument("--models-dir", default=None,
                    help="input: folder of the trained NAME.json (default controllers/anfis)")
@@ -136,6 +142,13 @@ def _train(args: argparse.Namespace) -> int:
     from ..io import check_out_dir, output_set, write_json
     from ..provenance import provenance, write_provenance
     name = get_spec(args.name).name          # unknown name: the error lists the valid ones
+    from .args import aircraft_of
+    aircraft = aircraft_of(args)
+    if args.install and aircraft != "j3cub":
+        from ..errors import InputError
+        raise InputError(f"--install with --aircraft {aircraft}: the committed "
+                         f"controllers/anfis/ are trained on j3cub; valid: --out DIR (fly it "
+                         f"with jsbcub anfis fly {name} --models-dir DIR --aircraft {aircraft})")
     out = check_out_dir(args.out if args.out is not None else Path("runs") / "anfis" / name)
     installed = _models_dir(None)
     progress = None if args.json else (lambda msg: print("  " + msg, flush=True))
@@ -146,7 +159,7 @@ def _train(args: argparse.Namespace) -> int:
         res = train_controller(name, epochs=args.epochs, seed=args.seed, directory=stage,
                                n_flights=args.flights, flight_duration_s=args.duration,
                                record=args.record, progress=progress,
-                               data_dirs=[out, installed], command=cmd)
+                               data_dirs=[out, installed], command=cmd, aircraft=aircraft)
         plots = [] if args.no_plots else _plot_trained(res["file"], stage / "figures")
         res.update(file=str(out / files[0]), data=str(out / files[1]),
                    plots=[str(out / "figures" / Path(f).name) for f in plots])
@@ -259,9 +272,12 @@ def _fly(args: argparse.Namespace) -> int:
     if args.aircraft is not None:        # --aircraft overrides the scenario's `aircraft`
         import dataclasses
 
+        from ..loops import classical_gains_for
         from .args import aircraft_of
-        ac = aircraft_of(args)
-        sc, teacher = (dataclasses.replace(x, aircraft=ac) for x in (sc, teacher))
+        ac = aircraft_of(args)          # the classical loops: that aircraft's own design
+        sc, teacher = (dataclasses.replace(x, aircraft=ac, gains=classical_gains_for(ac))
+                       if x.gains == "classical" else dataclasses.replace(x, aircraft=ac)
+                       for x in (sc, teacher))
     out = check_out_dir(args.out) if args.out else None
     turb = sc.environment.get("turbulence") or {}
     src = Path(sc.source) if Path(sc.source).is_file() else None
