@@ -232,3 +232,21 @@ def test_cli_table_and_bad_input(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["flying-qualities", "--aircraft", "no_such_cub"]) == 2
     err = capsys.readouterr().err
     assert "no_such_cub" in err and err.count("\n") == 1
+
+
+def test_twin_is_judged_with_its_own_design(capsys: pytest.CaptureFixture[str]) -> None:
+    """On the geometry twin the designs judged are by default the ones made for it
+    (classical_j3cub_geometry), and the twin's slower short period puts its pitch PID design
+    at a better level than j3cub's design flown on the twin (CAP against the twin's own
+    n/alpha)."""
+    docs = {}
+    for gains in (None, "classical"):
+        capsys.readouterr()
+        argv = ["flying-qualities", "--aircraft", "j3cub_geometry", "--json"]
+        assert main(argv + (["--gains", gains] if gains else [])) == 0
+        docs[gains] = json.loads(capsys.readouterr().out)
+    assert docs[None]["gains"] == "controllers/classical_j3cub_geometry.json"
+    assert docs["classical"]["gains"] == "controllers/classical.json"
+    lvl = {g: next(d["level"] for d in doc["designs"] if d["loop"] == "pitch_attitude_pid")
+           for g, doc in docs.items()}
+    assert lvl[None] < lvl["classical"]

@@ -318,8 +318,17 @@ def _spectra(root: Path) -> str:
 
 
 def _flying_qualities(root: Path) -> str:
-    """MIL-F-8785C levels of the airframe and of each classical design (one row each)."""
-    d = _load(root, "docs/results/flying_qualities.json")
+    """MIL-F-8785C levels of the airframe and of each classical design (one row each), on
+    j3cub, then on the geometry twin with the design adapted to it."""
+    text = _flying_qualities_of(root, "docs/results/flying_qualities.json")
+    twin = "docs/results/flying_qualities_j3cub_geometry.json"
+    if (root / twin).is_file():
+        text += "\n" + _flying_qualities_of(root, twin)
+    return text
+
+
+def _flying_qualities_of(root: Path, rel: str) -> str:
+    d = _load(root, rel)
     cols = ("short_period", "phugoid", "roll", "spiral", "dutch_roll")
 
     def cell(m: dict[str, Any] | None) -> str:
@@ -343,11 +352,13 @@ def _flying_qualities(root: Path) -> str:
         rows.append(f"| {label} | " + " | ".join(cell(by.get(c)) for c in cols) +
                     f" | {lvl} |")
     l1 = [g["loop"] for g in d["designs"] if g["level"] == 1]
+    cmd = "jsbcub flying-qualities" + ("" if d["aircraft"] == "j3cub"
+                                       else f" --aircraft {d['aircraft']}")
     return (f"MIL-F-8785C Class I, Category {d['category']}, at "
             f"{d['trim']['airspeed_mps']:g} m/s, {d['trim']['altitude_m']:g} m "
-            f"(`{d['aircraft']}`; n/alpha {d['n_alpha_g_per_rad']:.3g} g/rad; wn in rad/s; "
-            "level in bold, 4 = worse than Level 3; `docs/results/flying_qualities.json`, "
-            "`jsbcub flying-qualities`):\n\n" + "\n".join(rows) +
+            f"(`{d['aircraft']}`, the designs of `{d['gains']}`; n/alpha "
+            f"{d['n_alpha_g_per_rad']:.3g} g/rad; wn in rad/s; level in bold, 4 = worse than "
+            f"Level 3; `{rel}`, `{cmd}`):\n\n" + "\n".join(rows) +
             f"\n\nDesigns with every judged mode at Level 1: "
             f"{', '.join(f'`{n}`' for n in l1) if l1 else 'none'}.\n")
 

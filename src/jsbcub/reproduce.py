@@ -327,6 +327,11 @@ TARGETS: tuple[Target, ...] = (
            {"flying_qualities.json": "docs/results/flying_qualities.json"},
            "MIL-F-8785C Class I levels (Category B) of the airframe and of every classical "
            "design closed on the linear model", depends=("aircraft", "classical")),
+    Target("flying_qualities_geometry", ("{py}", "-m", "jsbcub", "flying-qualities",
+                                         "--aircraft", "j3cub_geometry", "--out", "{out}"),
+           {"flying_qualities.json": "docs/results/flying_qualities_j3cub_geometry.json"},
+           "the same levels on the geometry twin, open loop and with each design of the "
+           "autopilot adapted to it", depends=("geometry_twin", "classical_geometry")),
     Target("gym_returns", (), {"gym_returns.json": "docs/results/gym_returns.json"},
            "examples/gym_cub.py's episodes on jsbcub/Cub-v0: a random policy's and the "
            "classic PID's return, calm and in turbulence", depends=("classical",),
@@ -356,7 +361,8 @@ TARGETS: tuple[Target, ...] = (
                         "controllers/anfis/README.md": "controllers/anfis/README.md"},
            "the numbers quoted in the READMEs (generated blocks, jsbcub.docblocks)",
            depends=("comparison", "ga_vs_de", "anfis_report", "scenarios", "model",
-                    "fidelity", "turbulence_spectra", "flying_qualities", "aircraft_twins",
+                    "fidelity", "turbulence_spectra", "flying_qualities",
+                    "flying_qualities_geometry", "aircraft_twins", "twin_autopilot",
                     "gym_returns", "robustness", "robustness_scenarios",
                     *_TUNE_NAMES, *_ROBUST_TUNE_NAMES),
            func=_docs),

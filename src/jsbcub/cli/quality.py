@@ -151,8 +151,11 @@ def cmd_flying_qualities(args: argparse.Namespace) -> int:
     """The report as a table (or --json); with --out, exactly DIR/flying_qualities.json."""
     from ..io import check_out_dir, write_json
     out = check_out_dir(args.out) if args.out is not None else None
-    rep = flying_qualities_report(aircraft_of(args), args.category, args.airspeed,
-                                  args.altitude)
+    from ..loops import classical_gains_for
+    aircraft = aircraft_of(args)
+    gains = args.gains or classical_gains_for(aircraft)
+    rep = flying_qualities_report(aircraft, args.category, args.airspeed, args.altitude,
+                                  gains)
     doc = rep | {"provenance": command_provenance(args)}
     if out is not None:
         write_json(Path(out) / "flying_qualities.json", doc)
@@ -174,6 +177,10 @@ def add_parsers(sub: Any) -> None:
                     "controllers/classical.json on the linear model with the servos")
     add_trim_point(sp)
     add_aircraft(sp)
+    from ..schema import GAIN_SETS
+    sp.add_argument("--gains", default=None, choices=GAIN_SETS,
+                    help="the designs judged (default: the aircraft's own classical design, "
+                         "classical for j3cub, classical_j3cub_geometry for the twin)")
     sp.add_argument("--category", type=_category, default="B",
                     help="flight phase category: A, B (cruise, default) or C")
     sp.add_argument("--out", default=None, metavar="DIR",
