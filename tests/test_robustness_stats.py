@@ -215,9 +215,8 @@ def test_robustness_target_flies_each_loops_robust_records() -> None:
         t = get_target(f"tune_{lp}_{kind}_robust")
         assert file in t.outputs.values() and "--robust" in t.argv
         assert t.name in get_target("robustness").depends
-        if (ROOT / file).is_file():          # committed once the tune is installed
-            spec = rs.load_extra(f"{lp}={ROOT / file}")[1]
-            assert spec.label == label
+        spec = rs.load_extra(f"{lp}={ROOT / file}")[1]      # the record's own label
+        assert spec.label == label and spec.kind == rs.TUNED[label][0]
     with pytest.raises(rs.InputError, match="robust objective"):
         rs.load_extra(
             f"pitch=fuzzy_pid_ga_robust:{ROOT / 'controllers/tuned/pitch_fuzzy_pid.json'}")
