@@ -159,15 +159,6 @@ class _Designer:
             return {"diverged": str(e)}
         return measure(log)[1]
 
-    def flown_cost(self, build, gains: dict, refs, duration: float, measure) -> float:
-        """The requirement cost of the design manoeuvre flown on JSBSim (inf: diverged)."""
-        start_at(self.sim, self.tr.state, self.tr.inputs)
-        try:
-            log = fly(self.sim, duration, autopilot=build(gains), references=refs)
-        except SimulationDiverged:
-            return math.inf
-        return float(measure(log)[0])
-
     def figure(self, name: str, rl: dict, zeta: float, sigma: float | None, title: str,
                refined: dict | None = None, build=None, keys=(), radius: float = 0.0) -> str:
         ref_poles = None
@@ -317,17 +308,11 @@ def design(out: Path, plots: Path, aircraft: str = "j3cub") -> dict:
         start = None
         base = D.baseline.get(name, {}).get("gains")
         if base and set(base) == set(g0):
-            # the two ends are judged by flying the design manoeuvre on JSBSim: the linear
-            # cost alone picked ends that miss a requirement flown (the twin's altitude hold)
             zb = _opt(lambda z: lin_cost(z)[0], to_x(base), scale)
-            fz, fb = (D.flown_cost(build, to_g(x), refs, duration, measure) for x in (z, zb))
-            if fb < fz:
-                z, start = zb, ("refined from j3cub's design (controllers/classical.json): "
-                                f"flown cost {fb:.4g} against {fz:.4g} from the root-locus "
+            if lin_cost(zb)[0] < lin_cost(z)[0]:
+                z, start = zb, ("refined from j3cub's design (controllers/classical.json), "
+                                "which ended cheaper than the refinement from the root-locus "
                                 "start")
-            else:
-                start = (f"refined from the root-locus start: flown cost {fz:.4g} against "
-                         f"{fb:.4g} from j3cub's design")
         g, note = D.keep_better(name, to_g(z), lambda x: lin_cost(x)[0], to_x)
         note = note or start
         fig = D.figure(name, rl, zeta, sigma, title, refined=g, build=build, keys=keys)
