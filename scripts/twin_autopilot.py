@@ -38,15 +38,6 @@ def flight_key(aircraft: str, gains: str) -> str:
     return f"{aircraft}/{gains}"
 
 
-def bound_text(r: Mapping[str, Any]) -> str:
-    parts = []
-    if r.get("min") is not None:
-        parts.append(f">= {r['min']:g}")
-    if r.get("max") is not None:
-        parts.append(f"<= {r['max']:g}")
-    return " and ".join(parts)
-
-
 def _value(rec: Mapping[str, Any], metric: str) -> float | None:
     from jsbcub.montecarlo import _lookup
     v = _lookup(rec, metric)
@@ -56,11 +47,11 @@ def _value(rec: Mapping[str, Any], metric: str) -> float | None:
 def fly_nominal(scenario: str, aircraft: str, gains: str) -> dict[str, Any]:
     """The nominal calm-air flight of `scenario` on `aircraft` with gain set `gains`: each
     requirement's metric value, bound and whether it is met."""
-    from jsbcub.montecarlo import run_montecarlo
+    from jsbcub.montecarlo import requirement_bound, run_montecarlo
     mc = run_montecarlo(scenario, 1, 0, uncertainty="none", aircraft=aircraft,
                         backend="serial", gains=gains)
     rec = mc.samples[0]
-    reqs = [{"name": r["name"], "metric": r["metric"], "bound": bound_text(r),
+    reqs = [{"name": r["name"], "metric": r["metric"], "bound": requirement_bound(r),
              "value": _value(rec, r["metric"]), "met": bool(rec["requirements"][r["name"]])}
             for r in mc.requirements]
     return {"diverged": bool(rec.get("diverged")), "failed": rec.get("failed"),

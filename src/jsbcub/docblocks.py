@@ -451,23 +451,9 @@ def _robustness_scenarios(root: Path) -> str:
     if not (root / rel).is_file():
         return (f"Not generated yet: `{rel}` comes from `jsbcub reproduce --install "
                 "robustness_scenarios` (`scripts/scenario_robustness.py`).\n")
+    from .montecarlo import requirement_bound as bound
+    from .montecarlo import requirement_unit as unit
     d = _load(root, rel)
-
-    def unit(metric: str) -> str:
-        if metric.endswith("_s"):
-            return " s"
-        if metric.endswith("_pct"):
-            return " %"
-        if metric.endswith("_deg"):
-            return " deg"
-        if metric.endswith("_error"):
-            return {"airspeed": " m/s", "altitude": " m"}.get(metric.split(".")[0], " rad")
-        return ""
-
-    def bound(r: dict[str, Any]) -> str:
-        u = unit(r["metric"])
-        return " and ".join(f"{op} {r[k]:g}{u}" for k, op in (("min", ">="), ("max", "<="))
-                            if r.get(k) is not None)
 
     def num(v: float | None, metric: str) -> str:
         return "none" if v is None else f"{v:.3g}{unit(metric)}"

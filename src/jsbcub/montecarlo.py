@@ -57,7 +57,8 @@ from .errors import InputError
 
 __all__ = ["UNCERTAINTY_MODES", "DEFAULT_REQUIREMENTS", "CHECKPOINT_NAME", "MonteCarlo",
            "sample_draws", "wilson_interval", "paired_comparison", "run_montecarlo",
-           "summarise", "evaluate_requirements", "scenario_toml", "MonteCarloCheckpointError"]
+           "summarise", "evaluate_requirements", "requirement_unit", "requirement_bound",
+           "scenario_toml", "MonteCarloCheckpointError"]
 
 UNCERTAINTY_MODES = ("none", "turbulence", "params", "all")
 CHECKPOINT_NAME = "montecarlo_checkpoint.json"
@@ -165,6 +166,27 @@ def _lookup(result: Mapping[str, Any], path: str) -> Any:
         if v is not None:
             return v
     return None
+
+
+def requirement_unit(metric: str) -> str:
+    """The unit of a requirement metric, from its name (SI; max_abs_error or rms_error of
+    airspeed m/s, of altitude m, of angles rad), with a leading space; "" if unitless."""
+    if metric.endswith("_s"):
+        return " s"
+    if metric.endswith("_pct"):
+        return " %"
+    if metric.endswith("_deg"):
+        return " deg"
+    if metric.endswith("max_abs_error") or metric.endswith("rms_error"):
+        return {"airspeed": " m/s", "altitude": " m"}.get(metric.split(".")[0], " rad")
+    return ""
+
+
+def requirement_bound(r: Mapping[str, Any]) -> str:
+    """``>= min`` / ``<= max`` of one requirement, with its unit (e.g. "<= 1.5 s")."""
+    u = requirement_unit(r["metric"])
+    return " and ".join(f"{op} {r[k]:g}{u}" for k, op in (("min", ">="), ("max", "<="))
+                        if r.get(k) is not None)
 
 
 def evaluate_requirements(result: Mapping[str, Any], requirements: Sequence[Mapping[str, Any]]
