@@ -319,3 +319,33 @@ def test_cli_unknown_scenario_and_unwritable_out(tmp_path: Path,
     assert main(["montecarlo", "pitch_step", "--samples", "2", "--seed", "1",
                  "--aircraft", "nope"]) == 2
     assert "nope" in capsys.readouterr().err
+
+
+def test_histograms_of_nearly_equal_values_are_drawn(tmp_path):
+    """A metric whose samples differ by a few ulps (the twin's pitch step, seed 1: numpy
+    refused to bin it and the run ended with an error after flying) still gets its panel."""
+    import numpy as np
+
+    from jsbcub.montecarlo_plots import _hist_range
+    v = np.array([1.0, 1.0 + 2e-16, 1.0 + 4e-16])
+    lo, hi = _hist_range(v)
+    assert lo < 1.0 and hi > 1.0 + 4e-16
+    assert _hist_range(np.array([0.0, 1.0])) is None
+    mc = run_montecarlo("pitch_step", 2, 1, aircraft="j3cub_geometry", backend="serial",
+                        out=tmp_path / "mc")
+    assert mc.complete and (tmp_path / "mc" / "metrics.png").stat().st_size > 0
+
+
+def test_cli_aircraft_both_runs_each_aircraft(tmp_path, capsys):
+    """--aircraft both: one run per aircraft on the same seeds, into --out/NAME, the JSON
+    keyed by aircraft (the parameter draws differ: each aircraft's own ranges)."""
+    import json
+
+    from jsbcub.cli import main
+    assert main(["montecarlo", "pitch_step", "--samples", "2", "--seed", "1", "--aircraft",
+                 "both", "--workers", "0", "--out", str(tmp_path / "mc"), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert set(d["aircraft"]) == {"j3cub", "j3cub_geometry"}
+    for ac, js in d["aircraft"].items():
+        assert js["run"]["aircraft"] == ac and js["samples"] == 2
+        assert (tmp_path / "mc" / ac / "samples.json").is_file()

@@ -32,6 +32,16 @@ def _values(runs: list[dict[str, Any]], key: str) -> np.ndarray:
                      for k, v in _numeric_metrics(r.get("metrics") or {}).items() if k == key])
 
 
+def _hist_range(v: Any) -> tuple[float, float] | None:
+    """None (numpy's own range) unless the values are (nearly) all equal: then a window
+    about them, since numpy cannot split a span of a few ulps into bins."""
+    lo, hi = float(v.min()), float(v.max())
+    scale = max(abs(lo), abs(hi), 1e-12)
+    if hi - lo > 1e-9 * scale:
+        return None
+    return lo - 1e-3 * scale, hi + 1e-3 * scale
+
+
 def plot_metric_histograms(mc: Any, path: Path | str, title: str = "") -> Path:
     """One histogram per numeric metric (at most :data:`MAX_PANELS`) of the samples that
     flew (diverged and failed-trim samples left out, their count in the title); for a
@@ -57,7 +67,7 @@ def plot_metric_histograms(mc: Any, path: Path | str, title: str = "") -> Path:
             v = _values(runs, key)
             if v.size:
                 ax.hist(v, bins=min(30, max(5, int(math.sqrt(v.size)))), alpha=0.55,
-                        label=label or None)
+                        label=label or None, range=_hist_range(v))
         ax.set_xlabel(key)
         ax.set_ylabel("samples")
         if len(groups) > 1:

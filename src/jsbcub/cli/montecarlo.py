@@ -23,11 +23,13 @@ def _controllers(text: str) -> list[str]:
 
 
 def cmd_montecarlo(args: argparse.Namespace) -> int:
-    """Run the Monte Carlo; print its summary (or, with --json, one JSON object)."""
+    """Run the Monte Carlo; print its summary (or, with --json, one JSON object). With
+    ``--aircraft both`` it runs once per aircraft on the same samples' seeds, into
+    ``--out``/<aircraft>, and the JSON holds one summary per aircraft under ``aircraft``."""
     from ..io import check_out_dir
-    from ..montecarlo import progress_to_stderr, run_montecarlo
-    from ..resources import check_aircraft
-    if args.aircraft is not None:
+    from ..resources import aircraft_names, check_aircraft
+    both = args.aircraft == "both"
+    if args.aircraft is not None and not both:
         check_aircraft(args.aircraft)
     out = None
     if args.out is None:
@@ -35,11 +37,27 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
             raise ValueError("--resume needs --out DIR (the folder holding the checkpoint)")
     elif args.out:
         out = check_out_dir(Path(args.out))
+    prov = command_provenance(args, seeds={"montecarlo": args.seed})
+    if not both:
+        js = _run(args, args.aircraft, out, prov)
+        if args.json:
+            print(json.dumps(js | {"provenance": prov}, indent=2))
+        return 0
+    runs = {ac: _run(args, ac, None if out is None else check_out_dir(out / ac), prov)
+            for ac in aircraft_names()}
+    if args.json:
+        print(json.dumps({"aircraft": runs, "provenance": prov}, indent=2))
+    return 0
+
+
+def _run(args: argparse.Namespace, aircraft: str | None, out: Path | None,
+         prov: dict[str, Any]) -> dict[str, Any]:
+    """One aircraft's run: its --json summary (printed as a table unless --json)."""
+    from ..montecarlo import progress_to_stderr, run_montecarlo
     backend = "dask" if (args.dask or args.scheduler) else (
         "serial" if args.workers == 0 else "process")
-    prov = command_provenance(args, seeds={"montecarlo": args.seed})
     mc = run_montecarlo(args.target, args.samples, args.seed, uncertainty=args.uncertainty,
-                        aircraft=args.aircraft, controllers=args.controllers or (),
+                        aircraft=aircraft, controllers=args.controllers or (),
                         gains=args.gains,
                         backend=backend, workers=args.workers or None,
                         scheduler=args.scheduler, out=out, resume=args.resume,
@@ -47,8 +65,7 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
                         worst=args.worst, provenance=prov)
     js = mc.json_summary()
     if args.json:
-        print(json.dumps(js | {"provenance": prov}, indent=2))
-        return 0
+        return js
     s = mc.summary
     print(f"{mc.run['target']}: {s['samples']} samples (seed {args.seed}, uncertainty "
           f"{args.uncertainty}, aircraft {mc.run['aircraft']}), {s['diverged']} diverged"
@@ -64,7 +81,7 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
     if out is not None:
         print(f"wrote {out}/samples.json, summary.json, metrics.png, provenance.json"
               + (", worst/*.toml" if s.get("worst") and "controllers" not in s else ""))
-    return 0
+    return js
 
 
 def add_parsers(sub: Any) -> None:
@@ -86,7 +103,8 @@ def add_parsers(sub: Any) -> None:
                     help="number of samples N (>= 1)")
     sp.add_argument("--seed", type=seed, required=True, help="seed S of the run")
     sp.add_argument("--aircraft", default=None, metavar="NAME",
-                    help="aircraft flown (default: the scenario's own, else j3cub); the "
+                    help="aircraft flown (default: the scenario's own, else j3cub), or "
+                         "'both': every aircraft under aircraft/ in turn, into --out/NAME; the "
                          "coefficient ranges drawn from are its coefficients.toml's")
     sp.add_argument("--gains", default=None, metavar="SET",
                     help="a scenario's gain set flown instead of its own: classical, thesis "
