@@ -533,9 +533,10 @@ def design(out: Path, plots: Path, aircraft: str = "j3cub") -> dict:
                                           "zeta_line": z5, "sigma_line": sig_b}})
 
     doc = {"provenance": provenance(extra={
-               "made_by": "scripts/design_classical.py", "aircraft": aircraft,
+               "made_by": "scripts/design_classical.py",
                "trim": {"airspeed_mps": v0, "altitude_m": h0},
-               "servo": "10/(s+10)", "engine_tau_s": ENGINE_TAU_S}),
+               "servo": "10/(s+10)", "engine_tau_s": ENGINE_TAU_S}
+               | ({"aircraft": aircraft} if aircraft != "j3cub" else {})),     # absent: j3cub
            "trim": {"theta_rad": th0, "airspeed_mps": v0, "altitude_m": h0},
            "loops": loops}
     write_json(out, _jsonable(doc))
