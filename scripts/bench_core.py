@@ -1,9 +1,11 @@
 """Benchmark of the JSBSim adapter, measured side by side in one run.
 
 raw:      `fdm.run()` alone, steps/s
-adapter:  one closed-loop step as a controller sees it: write the 4 inputs, `run()`, read the
-          12-state vector (SI) with the non-finite check, steps/s
-ratio:    adapter / raw (target >= 0.60)
+adapter:  one closed-loop step as the flight kernel takes it (jsbcub.kernel.run_flight):
+          write the 4 inputs, `run()`, read the 12-state vector (SI, Python floats) with the
+          non-finite check (Simulator.set_inputs + Simulator.advance), steps/s
+ratio:    adapter / raw (target >= 0.8). step_array_ratio: the same with Simulator.step(),
+          which also builds the state's numpy array (what the kernel paid before advance)
 trim_s, linearize_s: wall time of `trim` at 15 m/s, 150 m and of the full 12-state
           linearization (32 evaluations with a settled engine) (target: sum < 0.3 s)
 loop_pid_ratio, loop_fuzzy_ratio: bare JSBSim time (960 `fdm.run()` from the pitch trim,
@@ -20,8 +22,9 @@ loop_pid_ratio, loop_fuzzy_ratio: bare JSBSim time (960 `fdm.run()` from the pit
 tune_pitch_pid_s, tune_pitch_fuzzy_s: wall time of the thesis-sized tuning run (pop 80,
           220 generations, 2 worker processes, seed 0) of the pitch loop (jsbcub.tuning.
           run_tuning: GA, verification flights, files), measured on --tune-fraction of the
-          generations (default 0.1: 22; 1 flies the full run) with the GA's part scaled
-          by generations to 220 ((220 + 1) / (g + 1)); tune_fraction and the measured
+          generations (default 1: the full run; a fraction f < 1 flies 220 f generations
+          and scales the GA's part, workers' start-up included, by (220 + 1) / (g + 1):
+          an overestimate, ~1.5x at 0.1); tune_fraction and the measured
           tune_pitch_*_measured_s say so; --tune-fraction 0 skips it (null).
           Targets <= 20 s (PID), <= 25 s (fuzzy PID) on 2 idle cores.
 scenario_flights_per_s: run_scenario of heading_90 flown for 60 s (trim, 7 loops, the
@@ -70,7 +73,7 @@ def main() -> None:
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--steps", type=int, default=20000)
     ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--tune-fraction", type=float, default=0.1,
+    ap.add_argument("--tune-fraction", type=float, default=1.0,
                     help="fraction of the 220 generations the tuning runs fly (0 skips)")
     args = ap.parse_args()
     if not 0.0 <= args.tune_fraction <= 1.0:
@@ -87,9 +90,17 @@ def main() -> None:
             run()
 
     def adapter() -> None:
+        # code without Simulator.advance (a "before" run): the kernel's step was step()
+        set_inputs, advance = sim.set_inputs, getattr(sim, "advance", sim.step)
         for _ in range(n):
-            sim.set_inputs(u)
-            sim.step()
+            set_inputs(u)
+            advance()
+
+    def step_array() -> None:
+        set_inputs, step = sim.set_inputs, sim.step
+        for _ in range(n):
+            set_inputs(u)
+            step()
 
     def reset() -> None:
         sim.set_state(tr.state, tr.inputs)
@@ -97,17 +108,20 @@ def main() -> None:
         sim.set_inputs(u)
         sim.start_flight()
 
-    t_raw = t_ad = float("inf")
-    for _ in range(args.repeat):         # interleaved so both see the same machine load
+    t_raw = t_ad = t_arr = float("inf")
+    for _ in range(args.repeat):         # interleaved so all see the same machine load
         reset()
         t_raw = min(t_raw, best(raw, 1))
         reset()
         t_ad = min(t_ad, best(adapter, 1))
+        reset()
+        t_arr = min(t_arr, best(step_array, 1))
     t_trim = best(lambda: trim(sim), args.repeat)
     tr = trim(sim)
     t_lin = best(lambda: linearize(sim, tr), args.repeat)
     out = {"raw_steps_per_s": n / t_raw, "adapter_steps_per_s": n / t_ad,
-           "ratio": t_raw / t_ad, "trim_s": t_trim, "linearize_s": t_lin}
+           "ratio": t_raw / t_ad, "step_array_ratio": t_raw / t_arr, "trim_s": t_trim,
+           "linearize_s": t_lin}
     out.update(loop_ratios(args.repeat))
     out.update(scenario_speed(args.repeat))
     out.update(tune_times(args.tune_fraction))
@@ -117,7 +131,7 @@ def main() -> None:
     else:
         print(f"raw fdm.run()            {out['raw_steps_per_s']:>12,.0f} steps/s")
         print(f"adapter (4 in, 12 out)   {out['adapter_steps_per_s']:>12,.0f} steps/s")
-        print(f"ratio adapter/raw        {out['ratio']:>12.3f}   (target >= 0.60)")
+        print(f"ratio adapter/raw        {out['ratio']:>12.3f}   (target >= 0.8)")
         print(f"trim                     {t_trim * 1e3:>12.1f} ms")
         print(f"linearize (12 states)    {t_lin * 1e3:>12.1f} ms")
         print(f"trim + linearize         {(t_trim + t_lin) * 1e3:>12.1f} ms  (target < 300 ms)")

@@ -66,6 +66,8 @@ def ref_washout(k, cutoff, **kw):
 
 
 class RefFuzzyPID(FuzzyPID):
+    stepper = None          # the native bench then calls update, not the fused closure
+
     def __init__(self, *a, **kw):
         super().__init__(*a, **kw)
         p = self.pid
@@ -136,6 +138,31 @@ def test_fuzzy_pid_update_bit_identical():
     assert hexes(g) == hexes(fast.surface.evaluate_floats(0.3, -0.2))
 
 
+@pytest.mark.parametrize("on", ["error", "measurement"])
+def test_fuzzy_pid_stepper_is_update_bit_for_bit(on):
+    """FuzzyPID.stepper (the native bench's fused closure) gives the reference update's
+    outputs exactly, from a fresh controller and from one mid-flight, and leaves the
+    controller's own state alone."""
+    rng = np.random.default_rng(6)
+    args = (-20.0, -60.0, -1.5, 1 / 0.087, 1.0)
+    kw = dict(n=50.0, lo=-0.436, hi=0.436, derivative_on=on, b=0.8)
+    fused, ref = FuzzyPID(*args, **kw), RefFuzzyPID(*args, **kw)
+    for r, y in rng.normal(0.0, 0.05, (50, 2)):       # both mid-flight, the same state
+        fused.update(r, y, 1 / 240)
+        ref.update(r, y, 1 / 240)
+    state = hexes([fused.pid.integral, fused.pid.d_state, fused._e_prev])
+    step = fused.stepper()
+    out_f, out_r = [], []
+    y = 0.0
+    for r in rng.normal(0.0, 0.15, 3000):
+        y += 0.02 * (r - y)
+        out_f.append(step(r, y, 1 / 240))
+        out_r.append(ref.update(r, y, 1 / 240))
+    assert hexes(out_f) == hexes(out_r)
+    assert sum(abs(u) >= 0.436 for u in out_f) > 10          # the saturation acted
+    assert hexes([fused.pid.integral, fused.pid.d_state, fused._e_prev]) == state
+
+
 # -- the simulator's reads -----------------------------------------------------------------
 @pytest.fixture(scope="module")
 def flown():
@@ -174,6 +201,7 @@ class _NoFastReads:
     path (Measurement.from_sim(state, air_data()), the public-method log row)."""
 
     measurer = property(lambda self: (_ for _ in ()).throw(AttributeError("measurer")))
+    advance = property(lambda self: (_ for _ in ()).throw(AttributeError("advance")))
     log_reader = property(lambda self: (_ for _ in ()).throw(AttributeError("log_reader")))
 
 

@@ -863,10 +863,10 @@ def watched_before() -> dict[str, tuple[int, int]]:
 def _diverging_step(real_step: Callable) -> Callable:
     from jsbcub.sim import SimulationDiverged
 
-    def step(self, n: int = 1):  # noqa: ANN001
+    def step(self, *n: int):  # noqa: ANN001
         if self.time_s >= 0.2:
             raise SimulationDiverged(self.time_s, ["theta", "q"])
-        return real_step(self, n)
+        return real_step(self, *n)
     return step
 
 
@@ -888,6 +888,8 @@ def test_bad_input_is_one_clean_line_and_nothing_escapes(case, tmp_path, capsys,
         import jsbcub.sim
         monkeypatch.setattr(jsbcub.sim.Simulator, "step",
                             _diverging_step(jsbcub.sim.Simulator.step))
+        monkeypatch.setattr(jsbcub.sim.Simulator, "advance",     # the kernel's step
+                            _diverging_step(jsbcub.sim.Simulator.advance))
     ck = tmp_path / "in" / "run" / "ga_checkpoint.json"
     ck_before = ck.read_bytes() if case.checkpoint else None
     out = tmp_path / "out"

@@ -282,14 +282,16 @@ def test_the_ga_objective_is_a_kernel_flight_and_a_direct_call_gives_its_cost(
 
 
 def _diverging_after(monkeypatch, t_s: float) -> None:
-    real = Simulator.step
+    """Simulator.step and Simulator.advance (the kernel's step) raise after t_s."""
+    for name in ("step", "advance"):
+        real = getattr(Simulator, name)
 
-    def step(self, n=1):
-        x = real(self, n)
-        if self.time_s > t_s:
-            raise SimulationDiverged(self.time_s, ["theta", "q"])
-        return x
-    monkeypatch.setattr(Simulator, "step", step)
+        def step(self, *n, real=real):
+            x = real(self, *n)
+            if self.time_s > t_s:
+                raise SimulationDiverged(self.time_s, ["theta", "q"])
+            return x
+        monkeypatch.setattr(Simulator, name, step)
 
 
 def test_a_diverged_ga_flight_stops_and_costs_the_worst_penalty(monkeypatch):

@@ -136,3 +136,52 @@ def test_a_native_flight_stops_at_the_first_non_finite_theta():
     assert diverged and 0 < len(y) < 960
     assert all(math.isfinite(v) for v in y)
     assert sim["ap/enabled"] == pytest.approx(0.0, abs=0.0)      # switched off again
+
+
+def test_constant_runs_split_where_the_reference_changes():
+    """The frames over which a native flight writes ap/pitch-ref once: a new run wherever
+    the value changes, a zero's sign included (-0.0 and 0.0 are different writes), every
+    NaN its own run; no values: one run with nothing to write."""
+    from jsbcub.native import _constant_runs
+    v = [1.0, 1.0, 2.0, 2.0, 2.0, -0.0, 0.0, math.nan, math.nan, 3.0]
+    runs = _constant_runs(v, len(v))
+    assert [(a, b) for a, b, _ in runs] == [(0, 2), (2, 5), (5, 6), (6, 7), (7, 8),
+                                            (8, 9), (9, 10)]
+    assert [math.copysign(1.0, r) for _, _, r in runs[2:4]] == [-1.0, 1.0]
+    assert _constant_runs(v, 4) == [(0, 2, 1.0), (2, 4, 2.0)]
+    assert _constant_runs(None, 7) == [(0, 7, None)]
+
+
+@pytest.mark.parametrize("kind", ["pid", "fuzzy-pid"])
+def test_reference_values_fly_as_the_reference_function(kind):
+    """A reference given as a function of t (read before each frame) and as its values
+    computed up front: the same thetas, bit for bit, on a reference that changes."""
+    from jsbcub.axes import doublet_reference
+    from jsbcub.kernel import start_at
+    from jsbcub.native import NativePitchFlight
+    fl = _flight(15.0, 150.0, "classical")
+    ax, tr = AXES["pitch"], fl.trim
+    spec = ControllerSpec("c", kind, -20.0, -6.0, -1.5, k1=1 / 0.087 if kind != "pid"
+                          else None, k2=1.0 if kind != "pid" else None)
+    sim = fl.sim
+    dt = sim.dt
+
+    def ref(t: float) -> float:
+        return tr.theta_rad + doublet_reference(t)
+    flown = []
+    for how in ("function", "values"):
+        sim.reset()
+        start_at(sim, tr.state, tr.inputs)
+        fl_ = NativePitchFlight(sim, axis_autopilot(ax, AxisLoop(ax, spec.build(ax)), tr),
+                                {"theta": ref(0.0), "phi": tr.phi_rad,
+                                 "airspeed": tr.airspeed_mps})
+        if how == "function":
+            flown.append(fl_.fly(1200, reference=ref))
+        else:
+            flown.append(fl_.fly(1200, reference_values=[ref(i * dt) for i in range(1200)]))
+    (a, da), (b, db) = flown
+    assert not da and not db and len(a) == len(b) == 1200
+    assert [v.hex() for v in a] == [v.hex() for v in b]
+    assert max(a) - min(a) > 0.05                         # the doublet was flown
+    with pytest.raises(ValueError, match="reference_values"):
+        fl_.fly(10, reference_values=[0.1] * 9)

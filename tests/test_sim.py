@@ -123,3 +123,26 @@ def test_a_reset_instance_is_a_new_one_bit_for_bit():
         xs.append(np.array([sim.step() for _ in range(300)]))
     assert np.ptp(xs[0][:, 7]) > 1e-3                  # a real response was compared
     assert [v.hex() for v in xs[0].ravel()] == [v.hex() for v in xs[1].ravel()]
+
+
+def test_advance_is_step_without_the_array(fresh_sim):
+    """Simulator.advance (the kernel's per-step call) returns the numbers step() returns,
+    as Python floats, and raises at a non-finite state as step does."""
+    from jsbcub.kernel import start_at
+    from jsbcub.sim import SimulationDiverged, Simulator
+    from jsbcub.trim import trim
+    tr = trim(fresh_sim)
+    pair = [Simulator(), Simulator()]
+    for s in pair:
+        start_at(s, tr.state, tr.inputs)
+        s.set_inputs((0.1, -0.02, 0.01, 0.0))
+    for _ in range(50):
+        a = pair[0].advance()
+        b = pair[1].step()
+        assert isinstance(a, list) and all(type(v) is float for v in a)
+        assert [v.hex() for v in a] == [float(v).hex() for v in b]
+    s = pair[0]
+    s.fdm["ic/u-fps"] = math.nan            # as test_divergence_is_reported_...
+    s.fdm.run_ic()
+    with pytest.raises(SimulationDiverged, match=r"t = .* non-finite"):
+        s.advance()

@@ -211,6 +211,8 @@ def run_flight(plant: Any, steps: int, *, loops: Any = None,
     apply = environment.apply if environment is not None else None
     update = loops.update if loops is not None else None
     set_inputs, step = plant.set_inputs, plant.step
+    if inputs is None and hasattr(plant, "advance"):
+        step = plant.advance        # the state as Python floats, no array per step
     measure = getattr(plant, "measure", None)
     read = None
     if measure is None:

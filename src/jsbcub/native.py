@@ -24,7 +24,8 @@ Covered: the pitch axis with a ``pid`` controller and the default support loops 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from math import isfinite
 from typing import Any
 
 __all__ = ["SYSTEM_FILE", "render_autopilot_system", "supports", "pitch_inside",
@@ -216,56 +217,35 @@ class NativePitchFlight:
             sim[k] = float(v)
 
     def fly(self, steps: int, environment: Any = None,
-            reference: Callable[[float], float] | None = None) -> tuple[list[float], bool]:
+            reference: Callable[[float], float] | None = None,
+            reference_values: Sequence[float] | None = None) -> tuple[list[float], bool]:
         """`steps` frames with the channel on: theta after each (rad), and whether the
         flight diverged (theta non-finite, or any state at the end; the list then stops
         at the first non-finite theta). `environment`: as in
         :func:`jsbcub.kernel.run_flight` (``reset`` first, ``apply(sim, t)`` before every
         frame). `reference`: theta's reference at t (rad, absolute; the Python loop's
-        ``references(t)["theta"]``, read before each frame); None: refs["theta"]."""
+        ``references(t)["theta"]``, read before each frame), or `reference_values`: its
+        value before each of the `steps` frames (evaluated once, not per frame); neither:
+        refs["theta"]."""
         sim = self.sim
-        run = sim.fdm.run
-        theta = sim.node("attitude/theta-rad").get_double_value
-        isfinite = math.isfinite
+        dt = sim.dt
+        if reference_values is None and reference is not None:
+            reference_values = [reference(i * dt) for i in range(steps)]
+        if reference_values is not None and len(reference_values) < steps:
+            raise ValueError(f"reference_values has {len(reference_values)} values for "
+                             f"{steps} frames")
         out: list[float] = []
-        append = out.append
         apply = None
         if environment is not None:
             environment.reset(sim)
             apply = environment.apply
-        dt = sim.dt
         sim["ap/enabled"] = 1.0
         sim["ap/pitch-internal"] = 1.0 if self.inside else 0.0
         try:
-            if not self.inside:
-                self._fly_outside(steps, apply, out, reference)
-            elif reference is not None:
-                set_ref = sim.node("ap/pitch-ref").set_double_value
-                for i in range(steps):
-                    tk = i * dt
-                    if apply is not None:
-                        apply(sim, tk)
-                    set_ref(reference(tk))
-                    run()
-                    y = theta()
-                    if not isfinite(y):
-                        return out, True
-                    append(y)
-            elif apply is None:
-                for _ in range(steps):
-                    run()
-                    y = theta()
-                    if not isfinite(y):
-                        return out, True
-                    append(y)
+            if self.inside:
+                self._fly_inside(steps, apply, out, reference_values)
             else:
-                for i in range(steps):
-                    apply(sim, i * dt)
-                    run()
-                    y = theta()
-                    if not isfinite(y):
-                        return out, True
-                    append(y)
+                self._fly_outside(steps, apply, out, reference_values)
         except _DivergedError:
             return out, True
         finally:
@@ -275,32 +255,82 @@ class NativePitchFlight:
         x = sim.state()
         return out, not all(isfinite(v) for v in x)
 
+    def _fly_inside(self, steps: int, apply: Any, out: list[float],
+                    values: Sequence[float] | None) -> None:
+        """The frames with every loop in JSBSim: Python writes ap/pitch-ref where the
+        reference changes (the same value the channel would read before every frame),
+        calls ``run()`` and reads theta; raises _DivergedError at the first non-finite
+        theta (`out` holds the thetas before)."""
+        sim = self.sim
+        run = sim.fdm.run
+        theta = sim.node("attitude/theta-rad").get_double_value
+        set_ref = sim.node("ap/pitch-ref").set_double_value
+        append = out.append
+        dt = sim.dt
+        for start, stop, r in _constant_runs(values, steps):
+            if r is not None:
+                set_ref(r)
+            if apply is None:
+                for _ in range(start, stop):
+                    run()
+                    y = theta()
+                    if not isfinite(y):
+                        raise _DivergedError
+                    append(y)
+            else:
+                for i in range(start, stop):
+                    apply(sim, i * dt)
+                    run()
+                    y = theta()
+                    if not isfinite(y):
+                        raise _DivergedError
+                    append(y)
+
     def _fly_outside(self, steps: int, apply: Any, out: list[float],
-                     reference: Callable[[float], float] | None = None) -> list[float]:
+                     values: Sequence[float] | None) -> None:
         """The frames with the pitch controller in Python: its command of frame k from
         theta after frame k-1, written before the frame (what the Python loop does);
-        raises _DivergedError at the first non-finite theta (`out` holds the thetas before)."""
+        raises _DivergedError at the first non-finite theta (`out` holds the thetas before).
+        A controller with a ``stepper()`` (:class:`~jsbcub.controllers.fuzzy_pid.FuzzyPID`)
+        is flown through it: its update as one closure, the same numbers."""
         sim = self.sim
         run = sim.fdm.run
         theta = sim.node("attitude/theta-rad").get_double_value
         elevator = sim.node("fcs/elevator-cmd-rad").set_double_value
-        update = self.controller.update
-        ref, dt = self.reference, sim.dt
-        isfinite = math.isfinite
+        stepper = getattr(self.controller, "stepper", None)
+        update = stepper() if stepper is not None else self.controller.update
+        dt = sim.dt
         append = out.append
         y = float(self.x0[7])
-        for i in range(steps):
-            if apply is not None:
-                apply(sim, i * dt)
-            if reference is not None:
-                ref = reference(i * dt)
-            elevator(0.0 + update(ref, y, dt))
-            run()
-            y = theta()
-            if not isfinite(y):
-                raise _DivergedError
-            append(y)
-        return out
+        for start, stop, r in _constant_runs(values, steps):
+            ref = self.reference if r is None else r
+            for i in range(start, stop):
+                if apply is not None:
+                    apply(sim, i * dt)
+                elevator(0.0 + update(ref, y, dt))
+                run()
+                y = theta()
+                if not isfinite(y):
+                    raise _DivergedError
+                append(y)
+
+
+def _constant_runs(values: Sequence[float] | None, steps: int
+                   ) -> list[tuple[int, int, float | None]]:
+    """The frames 0..steps-1 as runs (start, stop, value) over which `values` holds one
+    value (a zero's sign counts: -0.0 and 0.0 start different runs); None: one run with
+    no value."""
+    if values is None:
+        return [(0, steps, None)]
+    runs: list[tuple[int, int, float | None]] = []
+    start = 0
+    for i in range(1, steps + 1):
+        if i == steps or values[i] != values[start] or (
+                values[i] == 0.0 and math.copysign(1.0, values[i])
+                != math.copysign(1.0, values[start])):
+            runs.append((start, i, float(values[start])))
+            start = i
+    return runs
 
 
 class _DivergedError(Exception):
@@ -328,11 +358,13 @@ def fly_native(sim: Any, loops: Any, base: dict[str, float], signal: str,
     refs = dict(base)
     refs[signal] = reference(0.0)
     flight = NativePitchFlight(sim, loops, refs)
-    y, diverged = flight.fly(steps, environment, reference)
+    dt = sim.dt
+    values = [reference(i * dt) for i in range(steps)]
+    y, diverged = flight.fly(steps, environment, reference_values=values)
     n = len(y) + 1
-    t = np.arange(n) * sim.dt
+    t = np.arange(n) * dt
     r = np.empty(n)
     r[0] = b
-    r[1:] = [reference(tk) for tk in t[:-1]]
+    r[1:] = values[:n - 1]
     return {"t": t, "reference": r,
             "signal": np.array([float(flight.x0[7])] + y)}, diverged

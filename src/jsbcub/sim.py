@@ -327,13 +327,16 @@ class Simulator:
 
     def set_inputs(self, u: Sequence[float]) -> None:
         """Write the pilot commands [throttle 0..1, elevator, aileron, rudder rad]."""
-        if len(u) != 4:
-            raise ValueError(f"inputs must be 4 numbers {INPUT_NAMES}, got {len(u)}")
+        try:
+            u0, u1, u2, u3 = u
+        except (TypeError, ValueError):
+            raise ValueError(f"inputs must be 4 numbers {INPUT_NAMES}, got "
+                             f"{len(u) if hasattr(u, '__len__') else u!r}") from None
         s0, s1, s2, s3 = self._cmd_setters
-        s0(u[0])
-        s1(u[1])
-        s2(u[2])
-        s3(u[3])
+        s0(u0)
+        s1(u1)
+        s2(u2)
+        s3(u3)
 
     def trims(self) -> np.ndarray:
         """The trim offsets added to the commands in each FCS channel."""
@@ -493,6 +496,17 @@ class Simulator:
                 return np.array(x)
         bad = [STATE_NAMES[i] for i, v in enumerate(x) if not isfinite(v)]
         raise SimulationDiverged(self.time_s, bad)
+
+    def advance(self) -> list[float]:
+        """One step of dt, the closed loop's hot path (:func:`jsbcub.kernel.run_flight`):
+        the new state as a list of 12 Python floats, the numbers :meth:`step` returns
+        without building the array. Raises SimulationDiverged if any is non-finite."""
+        self._run()
+        x = self._last = self._state_list()
+        if isfinite(sum(x)):
+            return x
+        raise SimulationDiverged(self.time_s,
+                                 [STATE_NAMES[i] for i, v in enumerate(x) if not isfinite(v)])
 
     def set_state(self, x: Sequence[float], u: Sequence[float] | None = None,
                   settle_engine: bool = True) -> None:

@@ -17,6 +17,7 @@ Same interface as every controller: update(reference, measurement, dt), reset().
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from functools import lru_cache
 
 from .pid import PID
@@ -78,3 +79,50 @@ class FuzzyPID:
         p.kd = kd = self.kd0 * (1.0 + cd * ad)
         self.gains = (kp, ki, kd)
         return p.update(reference, measurement, dt)
+
+    def stepper(self) -> Callable[[float, float, float], float]:
+        """:meth:`update` as one closure, for a loop that calls it at every step (the
+        native pitch bench, :mod:`jsbcub.native`): the surface's evaluator and the PID's
+        arithmetic inlined, its state in the closure, the same operations in the same order
+        (tests/test_fast_loop.py holds it to update bit for bit). It starts from this
+        controller's state now and does not write its state back: :meth:`reset` and
+        :meth:`update` are unaffected. A PID without back-calculation anti-windup gets
+        :meth:`update` itself."""
+        p = self.pid
+        if p.windup != "back-calculation":
+            return self.update
+        ev = self.surface.evaluator()
+        k1, k2 = self.k1, self.k2
+        kp0, ki0, kd0 = self.kp0, self.ki0, self.kd0
+        cp, ci, cd = self.authority
+        n, b, lo, hi, tt = p.n, p.b, p.lo, p.hi, p.tt
+        on_error = p.derivative_on == "error"
+        e_prev, prev, d, integral = self._e_prev, p._prev, p.d_state, p.integral
+
+        def update(reference: float, measurement: float, dt: float) -> float:
+            nonlocal e_prev, prev, d, integral
+            e = reference - measurement
+            de = 0.0 if e_prev is None else (e - e_prev) / dt
+            e_prev = e
+            en = k1 * e
+            en = en if en > -1.0 else -1.0
+            en = en if en < 1.0 else 1.0
+            den = k2 * de
+            den = den if den > -1.0 else -1.0
+            den = den if den < 1.0 else 1.0
+            ap, ai, ad = ev(en, den)
+            kp = kp0 * (1.0 + cp * ap)
+            ki = ki0 * (1.0 + ci * ai)
+            kd = kd0 * (1.0 + cd * ad)
+            # PID.update with these gains
+            sig = e if on_error else -measurement
+            if prev is None:
+                prev = sig
+            d = (d + n * (sig - prev)) / (1.0 + n * dt)
+            prev = sig
+            v = kp * (b * reference - measurement) + ki * integral + kd * d
+            u = lo if v < lo else hi if v > hi else v
+            if ki != 0.0:
+                integral += dt * (e + (u - v) / (ki * tt))
+            return u
+        return update

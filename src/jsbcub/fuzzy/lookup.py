@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -140,6 +141,7 @@ class LookupSurface:
         flat = {id(t): t.ravel().tolist() for t in self.tables}
         self._flat = tuple(flat[id(t)] for t in self.tables)
         self._strides = tuple((t.shape[1] * t.shape[2], t.shape[2]) for t in self.tables)
+        self._ev = self.evaluator()
 
     @staticmethod
     def _segments(mf: FloatArray) -> list[tuple[tuple[int, float, float], ...]]:
@@ -157,48 +159,60 @@ class LookupSurface:
 
     def evaluate_floats(self, e: float, de: float) -> tuple[float, float, float]:
         """(kp, ki, kd) at two Python floats as a plain tuple: :meth:`evaluate`'s scalar
-        path, the one the fuzzy PID calls at every step."""
-        x = (e - self._e0) * self._e_scale
-        if 0.0 <= x < self._e_top:
-            i = int(x)
-            tx = x - i
-        elif x >= self._e_top:
-            i, tx = self._e_last, 1.0
-        elif x < 0.0:
-            i, tx = 0, 0.0
-        else:
-            raise ValueError("e must not be NaN")
-        y = (de - self._de0) * self._de_scale
-        if 0.0 <= y < self._de_top:
-            j = int(y)
-            ty = y - j
-        elif y >= self._de_top:
-            j, ty = self._de_last, 1.0
-        elif y < 0.0:
-            j, ty = 0, 0.0
-        else:
-            raise ValueError("de must not be NaN")
-        c = [0.0] * 9
-        mu_e = [(se, a0 + tx * da) for se, a0, da in self._seg_e[i]]
-        slots = self._slots
-        for sd, b0, db in self._seg_de[j]:
-            md = b0 + ty * db
-            row = slots[sd]
-            for se, me in mu_e:
-                w = me if me < md else md
-                s0, s1, s2 = row[se]
-                if w > c[s0]:
-                    c[s0] = w
-                if w > c[s1]:
-                    c[s1] = w
-                if w > c[s2]:
-                    c[s2] = w
+        path, the one the fuzzy PID calls at every step (:meth:`evaluator`'s closure)."""
+        return self._ev(e, de)
+
+    def evaluator(self) -> Callable[[float, float], tuple[float, float, float]]:
+        """:meth:`evaluate_floats` as a closure with the surface's numbers bound in its
+        scope: what a control loop calls at every step."""
+        e0, e_scale, e_top, e_last = self._e0, self._e_scale, self._e_top, self._e_last
+        de0, de_scale, de_top = self._de0, self._de_scale, self._de_top
+        de_last = self._de_last
+        seg_e, seg_de, slots = self._seg_e, self._seg_de, self._slots
         m = self.cut_steps
         (p0, p1), (q0, q1), (r0, r1) = self._strides
         t0, t1, t2 = self._flat
-        return (_kuhn3(t0, m, p0, p1, c[0], c[1], c[2]),
-                _kuhn3(t1, m, q0, q1, c[3], c[4], c[5]),
-                _kuhn3(t2, m, r0, r1, c[6], c[7], c[8]))
+        kuhn = _kuhn3
+
+        def evaluate(e: float, de: float) -> tuple[float, float, float]:
+            x = (e - e0) * e_scale
+            if 0.0 <= x < e_top:
+                i = int(x)
+                tx = x - i
+            elif x >= e_top:
+                i, tx = e_last, 1.0
+            elif x < 0.0:
+                i, tx = 0, 0.0
+            else:
+                raise ValueError("e must not be NaN")
+            y = (de - de0) * de_scale
+            if 0.0 <= y < de_top:
+                j = int(y)
+                ty = y - j
+            elif y >= de_top:
+                j, ty = de_last, 1.0
+            elif y < 0.0:
+                j, ty = 0, 0.0
+            else:
+                raise ValueError("de must not be NaN")
+            c = [0.0] * 9
+            mu_e = [(se, a0 + tx * da) for se, a0, da in seg_e[i]]
+            for sd, b0, db in seg_de[j]:
+                md = b0 + ty * db
+                row = slots[sd]
+                for se, me in mu_e:
+                    w = me if me < md else md
+                    s0, s1, s2 = row[se]
+                    if w > c[s0]:
+                        c[s0] = w
+                    if w > c[s1]:
+                        c[s1] = w
+                    if w > c[s2]:
+                        c[s2] = w
+            return (kuhn(t0, m, p0, p1, c[0], c[1], c[2]),
+                    kuhn(t1, m, q0, q1, c[3], c[4], c[5]),
+                    kuhn(t2, m, r0, r1, c[6], c[7], c[8]))
+        return evaluate
 
     def _evaluate_array(self, e: ArrayLike, de: ArrayLike) -> FuzzyGains:
         e_a, de_a = np.broadcast_arrays(np.asarray(e, np.float64), np.asarray(de, np.float64))
