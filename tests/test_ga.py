@@ -450,6 +450,18 @@ def test_kill_and_resume_with_the_process_pool_is_bit_identical(pool, tmp_path):
     assert_same_run(resume(tmp_path, pool, cfg, progress=False), full)
 
 
+def test_one_task_per_worker_gives_the_same_costs(pool):
+    """chunks_per_worker=1 (what jsbcub tune asks for): the rows in 2 tasks instead of 8,
+    the same costs in the same order; a bad value is refused before any worker starts."""
+    pop = rng_of(1).uniform(0, 40, (37, 3))
+    with ProcessPoolEvaluator(PIDSurrogate(), workers=2, chunks_per_worker=1) as one:
+        assert np.array_equal(one(pop), pool(pop))
+        assert one.map(list(pop[:5])) == pool.map(list(pop[:5]))
+    for bad in (0, 1.5, True):
+        with pytest.raises(ValueError, match="chunks_per_worker must be an integer >= 1"):
+            ProcessPoolEvaluator(PIDSurrogate(), workers=2, chunks_per_worker=bad)
+
+
 def test_pool_refuses_an_unpicklable_objective():
     with pytest.raises(ValueError, match="cannot be pickled"):
         ProcessPoolEvaluator(lambda x: 0.0, workers=1)

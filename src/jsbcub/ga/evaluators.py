@@ -154,7 +154,10 @@ class ProcessPoolEvaluator(_Backend):
     """Local process-pool backend (``concurrent.futures.ProcessPoolExecutor``).
 
     `workers` defaults to ``os.cpu_count()``; `chunksize` (rows per task) defaults to
-    ceil(n / (4 workers)). The pool lives until :meth:`close` (or the ``with`` block ends) and
+    ceil(n / (`chunks_per_worker` workers)), `chunks_per_worker` to 4 (rows of unequal
+    cost balance out; 1: one task per worker, for rows that cost alike, e.g. the GA's
+    flights, whose few changed rows per generation the tail of small tasks left a core
+    idle on). The pool lives until :meth:`close` (or the ``with`` block ends) and
     is reused across generations. `mp_context` is the multiprocessing start method; "spawn"
     (default) gives every worker a clean interpreter, which is what a simulator library
     holding global state needs. The workers start here (so that a failing initializer fails
@@ -163,7 +166,8 @@ class ProcessPoolEvaluator(_Backend):
 
     def __init__(self, fn: IndividualCost, workers: int | None = None, *,
                  initializer: Callable[..., Any] | None = None, initargs: tuple = (),
-                 chunksize: int | None = None, mp_context: str = "spawn") -> None:
+                 chunksize: int | None = None, mp_context: str = "spawn",
+                 chunks_per_worker: int = 4) -> None:
         if not callable(fn):
             raise ValueError(f"fn must be callable, got {fn!r}")
         try:
@@ -179,6 +183,11 @@ class ProcessPoolEvaluator(_Backend):
                              f"1..{MAX_WORKERS}")
         if chunksize is not None and chunksize < 1:
             raise ValueError(f"chunksize must be >= 1, got {chunksize}")
+        if isinstance(chunks_per_worker, bool) or not isinstance(chunks_per_worker, int) \
+                or chunks_per_worker < 1:
+            raise ValueError(f"chunks_per_worker must be an integer >= 1, got "
+                             f"{chunks_per_worker!r}")
+        self.chunks_per_worker = chunks_per_worker
         self.fn = fn
         self.workers = workers
         self.chunksize = chunksize
@@ -203,7 +212,7 @@ class ProcessPoolEvaluator(_Backend):
         n = len(pop)
         if n == 0:
             return np.empty(0)
-        cs = self.chunksize or max(1, -(-n // (4 * self.workers)))
+        cs = self.chunksize or max(1, -(-n // (self.chunks_per_worker * self.workers)))
         return np.array([float(c) for c in self._pool.map(self.fn, list(pop), chunksize=cs)],
                         dtype=float)
 
@@ -213,7 +222,8 @@ class ProcessPoolEvaluator(_Backend):
         if self._pool is None:
             raise RuntimeError("ProcessPoolEvaluator is closed")
         items = list(items)
-        cs = self.chunksize or max(1, -(-len(items) // (4 * self.workers)))
+        cs = self.chunksize or max(1, -(-len(items) // (self.chunks_per_worker
+                                                         * self.workers)))
         return list(self._pool.map(self.fn, items, chunksize=cs))
 
     def close(self) -> None:
@@ -418,7 +428,8 @@ class DaskEvaluator(_Backend):
         items = list(items)
         if not items:
             return []
-        cs = self.chunksize or max(1, -(-len(items) // (4 * self.workers)))
+        cs = self.chunksize or max(1, -(-len(items) // (self.chunks_per_worker
+                                                         * self.workers)))
         chunks = [items[i:i + cs] for i in range(0, len(items), cs)]
         futures = self._client.map(functools.partial(_map_items, self.fn), chunks, pure=False)
         return [r for chunk in self._client.gather(futures) for r in chunk]
