@@ -140,16 +140,17 @@ def test_a_native_flight_stops_at_the_first_non_finite_theta():
 
 def test_constant_runs_split_where_the_reference_changes():
     """The frames over which a native flight writes ap/pitch-ref once: a new run wherever
-    the value changes, a zero's sign included (-0.0 and 0.0 are different writes), every
-    NaN its own run; no values: one run with nothing to write."""
+    the bits change, a zero's sign included (-0.0 and 0.0 are different writes); no
+    values: one run with nothing to write."""
     from jsbcub.native import _constant_runs
     v = [1.0, 1.0, 2.0, 2.0, 2.0, -0.0, 0.0, math.nan, math.nan, 3.0]
     runs = _constant_runs(v, len(v))
-    assert [(a, b) for a, b, _ in runs] == [(0, 2), (2, 5), (5, 6), (6, 7), (7, 8),
-                                            (8, 9), (9, 10)]
+    assert [(a, b) for a, b, _ in runs] == [(0, 2), (2, 5), (5, 6), (6, 7), (7, 9),
+                                            (9, 10)]
     assert [math.copysign(1.0, r) for _, _, r in runs[2:4]] == [-1.0, 1.0]
     assert _constant_runs(v, 4) == [(0, 2, 1.0), (2, 4, 2.0)]
     assert _constant_runs(None, 7) == [(0, 7, None)]
+    assert _constant_runs([], 0) == []
 
 
 @pytest.mark.parametrize("kind", ["pid", "fuzzy-pid"])

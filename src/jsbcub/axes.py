@@ -266,6 +266,7 @@ class AxisFlight:
         self.gains = gains
         self._gains = load_gains(gains)     # read once: every GA evaluation builds loops
         self._reused: Any = None            # the instance every flight resets and flies
+        self._reference_values: dict[tuple, list[float]] = {}   # per (profile, steps, signal)
 
     def fly(self, axis: Axis, spec: ControllerSpec | Loop, profile: str = "step",
             turbulence_seed: int | None = None, duration_s: float | None = None,
@@ -281,7 +282,7 @@ class AxisFlight:
         Python loops."""
         from .kernel import STOP, SignalLog, offset_references, run_flight, start_at
         from .kernel import turbulence_environment as turbulence
-        from .native import available, fly_native, supports
+        from .native import available, fly_native, reference_values, supports
         from .sim import Simulator
         if profile not in PROFILES:
             raise ValueError(f"unknown test profile {profile!r}; valid: {', '.join(PROFILES)}")
@@ -308,7 +309,12 @@ class AxisFlight:
         steps = int(round(dur / sim.dt))
         env = None if turbulence_seed is None else turbulence(turbulence_seed)
         if native and available(sim) and supports(ap):
-            log, diverged = fly_native(sim, ap, base, sig, ref_fn, steps, env)
+            key = (profile, steps, sig)
+            values = self._reference_values.get(key)
+            if values is None:              # the profiles are pure: the same every flight
+                values = self._reference_values[key] = reference_values(
+                    base[sig], ref_fn, steps, sim.dt)
+            log, diverged = fly_native(sim, ap, base, sig, ref_fn, steps, env, values)
             if diverged and reuse_instance:
                 self._reused = None
             return {**log, "diverged": diverged, "base": base[sig]}

@@ -23,13 +23,14 @@ Covered: the pitch axis with a ``pid`` controller and the default support loops 
 """
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 from math import isfinite
 from typing import Any
 
+import numpy as np
+
 __all__ = ["SYSTEM_FILE", "render_autopilot_system", "supports", "pitch_inside",
-           "available", "NativePitchFlight", "fly_native"]
+           "available", "NativePitchFlight", "fly_native", "reference_values"]
 
 SYSTEM_FILE = "jsbcub_autopilot"
 FT = 0.3048
@@ -118,13 +119,17 @@ def render_autopilot_system() -> str:
     body += _fn("ap/m-airspeed", _prod(_p("velocities/vt-fps"), f"<value>{FT}</value>"))
     body += _pid_components("speed", *_PIDS["speed"], output="fcs/throttle-cmd-norm")
     # roll attitude: aileron = sat(k_p (p_cmd - p), +/- limit)
-    body += _fn("ap/aileron", _sat(_prod(_p("ap/roll-kin"), _diff(_p("ap/roll-u"), _p("ap/m-p"))),
+    # (each saturation reads a property: the expression inside it would be evaluated up to
+    # three times, once per comparison and once for the value)
+    body += _fn("ap/aileron-v", _prod(_p("ap/roll-kin"), _diff(_p("ap/roll-u"), _p("ap/m-p"))))
+    body += _fn("ap/aileron", _sat(_p("ap/aileron-v"),
                                    _prod("<value>-1.0</value>", _p("ap/roll-lim")),
                                    _p("ap/roll-lim")), output="fcs/aileron-cmd-rad")
     # yaw damper (first-order Tustin filter): y = sat(c s + d x); s = a s + b x
-    body += _fn("ap/yaw-y", _sat(_sum(_prod(_p("ap/yaw-c"), _p("ap/yaw-s")),
-                                      _prod(_p("ap/yaw-d"), _p("ap/m-r"))),
-                                 _p("ap/yaw-lo"), _p("ap/yaw-hi")), output="fcs/rudder-cmd-rad")
+    body += _fn("ap/yaw-v", _sum(_prod(_p("ap/yaw-c"), _p("ap/yaw-s")),
+                                 _prod(_p("ap/yaw-d"), _p("ap/m-r"))))
+    body += _fn("ap/yaw-y", _sat(_p("ap/yaw-v"), _p("ap/yaw-lo"), _p("ap/yaw-hi")),
+                output="fcs/rudder-cmd-rad")
     body += _fn("ap/yaw-s", _sum(_prod(_p("ap/yaw-a"), _p("ap/yaw-s")),
                                  _prod(_p("ap/yaw-b"), _p("ap/m-r"))))
     # the state of this frame, for the next frame's commands
@@ -317,20 +322,24 @@ class NativePitchFlight:
 
 def _constant_runs(values: Sequence[float] | None, steps: int
                    ) -> list[tuple[int, int, float | None]]:
-    """The frames 0..steps-1 as runs (start, stop, value) over which `values` holds one
-    value (a zero's sign counts: -0.0 and 0.0 start different runs); None: one run with
-    no value."""
+    """The frames 0..steps-1 as runs (start, stop, value) over which `values` holds the
+    same bits (a zero's sign counts: -0.0 and 0.0 start different runs); None: one run
+    with no value."""
     if values is None:
         return [(0, steps, None)]
-    runs: list[tuple[int, int, float | None]] = []
-    start = 0
-    for i in range(1, steps + 1):
-        if i == steps or values[i] != values[start] or (
-                values[i] == 0.0 and math.copysign(1.0, values[i])
-                != math.copysign(1.0, values[start])):
-            runs.append((start, i, float(values[start])))
-            start = i
-    return runs
+    if steps <= 0:
+        return []
+    v = np.asarray(values[:steps], dtype=np.float64)
+    bits = v.view(np.int64)
+    edges = [0, *(np.flatnonzero(bits[1:] != bits[:-1]) + 1).tolist(), steps]
+    return [(a, b, float(v[a])) for a, b in zip(edges[:-1], edges[1:], strict=True)]
+
+
+def reference_values(base: float, offset: Callable[[float], float], steps: int,
+                     dt: float) -> list[float]:
+    """The reference before each of `steps` frames: ``base + offset(k dt)`` (the kernel's
+    offset_references at the frame's time)."""
+    return [base + offset(i * dt) for i in range(steps)]
 
 
 class _DivergedError(Exception):
@@ -343,23 +352,22 @@ def available(sim: Any) -> bool:
 
 
 def fly_native(sim: Any, loops: Any, base: dict[str, float], signal: str,
-               offset: Callable[[float], float], steps: int, environment: Any = None
-               ) -> tuple[dict[str, Any], bool]:
+               offset: Callable[[float], float], steps: int, environment: Any = None,
+               values: Sequence[float] | None = None) -> tuple[dict[str, Any], bool]:
     """The pitch bench's flight (:func:`supports`) from where `sim` is, as
     :func:`jsbcub.kernel.run_flight` with ``SignalLog`` logs it: references `base` (theta,
     phi, airspeed, ...) with ``offset(t)`` added to `signal`'s (the kernel's
-    offset_references), `steps` frames. Returns ({"t", "reference", "signal"} arrays, row 0
-    the start, then one row per frame up to a divergence; diverged)."""
-    import numpy as np
+    offset_references), `steps` frames. `values`: :func:`reference_values` of these
+    arguments, when the caller keeps them (a pure `offset` flown again). Returns ({"t",
+    "reference", "signal"} arrays, row 0 the start, then one row per frame up to a
+    divergence; diverged)."""
     b = base[signal]
-
-    def reference(t: float) -> float:
-        return b + offset(t)          # offset_references' r[sig] + f(t)
     refs = dict(base)
-    refs[signal] = reference(0.0)
+    refs[signal] = b + offset(0.0)
     flight = NativePitchFlight(sim, loops, refs)
     dt = sim.dt
-    values = [reference(i * dt) for i in range(steps)]
+    if values is None:
+        values = reference_values(b, offset, steps, dt)
     y, diverged = flight.fly(steps, environment, reference_values=values)
     n = len(y) + 1
     t = np.arange(n) * dt

@@ -122,12 +122,18 @@
     <fcs_function name="ap/speed-i">
       <function><ifthen><nq><property>ap/speed-ki</property><value>0.0</value></nq><sum><property>ap/speed-i</property><product><property>ap/dt</property><sum><property>ap/speed-e</property><quotient><difference><property>ap/speed-u</property><property>ap/speed-v</property></difference><product><property>ap/speed-ki</property><property>ap/speed-tt</property></product></quotient></sum></product></sum><property>ap/speed-i</property></ifthen></function>
     </fcs_function>
+    <fcs_function name="ap/aileron-v">
+      <function><product><property>ap/roll-kin</property><difference><property>ap/roll-u</property><property>ap/m-p</property></difference></product></function>
+    </fcs_function>
     <fcs_function name="ap/aileron">
-      <function><ifthen><lt><product><property>ap/roll-kin</property><difference><property>ap/roll-u</property><property>ap/m-p</property></difference></product><product><value>-1.0</value><property>ap/roll-lim</property></product></lt><product><value>-1.0</value><property>ap/roll-lim</property></product><ifthen><gt><product><property>ap/roll-kin</property><difference><property>ap/roll-u</property><property>ap/m-p</property></difference></product><property>ap/roll-lim</property></gt><property>ap/roll-lim</property><product><property>ap/roll-kin</property><difference><property>ap/roll-u</property><property>ap/m-p</property></difference></product></ifthen></ifthen></function>
+      <function><ifthen><lt><property>ap/aileron-v</property><product><value>-1.0</value><property>ap/roll-lim</property></product></lt><product><value>-1.0</value><property>ap/roll-lim</property></product><ifthen><gt><property>ap/aileron-v</property><property>ap/roll-lim</property></gt><property>ap/roll-lim</property><property>ap/aileron-v</property></ifthen></ifthen></function>
       <output>fcs/aileron-cmd-rad</output>
     </fcs_function>
+    <fcs_function name="ap/yaw-v">
+      <function><sum><product><property>ap/yaw-c</property><property>ap/yaw-s</property></product><product><property>ap/yaw-d</property><property>ap/m-r</property></product></sum></function>
+    </fcs_function>
     <fcs_function name="ap/yaw-y">
-      <function><ifthen><lt><sum><product><property>ap/yaw-c</property><property>ap/yaw-s</property></product><product><property>ap/yaw-d</property><property>ap/m-r</property></product></sum><property>ap/yaw-lo</property></lt><property>ap/yaw-lo</property><ifthen><gt><sum><product><property>ap/yaw-c</property><property>ap/yaw-s</property></product><product><property>ap/yaw-d</property><property>ap/m-r</property></product></sum><property>ap/yaw-hi</property></gt><property>ap/yaw-hi</property><sum><product><property>ap/yaw-c</property><property>ap/yaw-s</property></product><product><property>ap/yaw-d</property><property>ap/m-r</property></product></sum></ifthen></ifthen></function>
+      <function><ifthen><lt><property>ap/yaw-v</property><property>ap/yaw-lo</property></lt><property>ap/yaw-lo</property><ifthen><gt><property>ap/yaw-v</property><property>ap/yaw-hi</property></gt><property>ap/yaw-hi</property><property>ap/yaw-v</property></ifthen></ifthen></function>
       <output>fcs/rudder-cmd-rad</output>
     </fcs_function>
     <fcs_function name="ap/yaw-s">

@@ -173,6 +173,10 @@ class LookupSurface:
         (p0, p1), (q0, q1), (r0, r1) = self._strides
         t0, t1, t2 = self._flat
         kuhn = _kuhn3
+        # kp and kd are often defined alike and fire alike (the thesis's rule base: the
+        # same cuts at ~80 % of the inputs): then kd is kp's value, the same function of
+        # the same numbers
+        kd_like_kp = t2 is t0 and (r0, r1) == (p0, p1)
 
         def evaluate(e: float, de: float) -> tuple[float, float, float]:
             x = (e - e0) * e_scale
@@ -196,11 +200,12 @@ class LookupSurface:
             else:
                 raise ValueError("de must not be NaN")
             c = [0.0] * 9
-            mu_e = [(se, a0 + tx * da) for se, a0, da in seg_e[i]]
+            live_e = seg_e[i]
             for sd, b0, db in seg_de[j]:
                 md = b0 + ty * db
                 row = slots[sd]
-                for se, me in mu_e:
+                for se, a0, da in live_e:
+                    me = a0 + tx * da
                     w = me if me < md else md
                     s0, s1, s2 = row[se]
                     if w > c[s0]:
@@ -209,9 +214,11 @@ class LookupSurface:
                         c[s1] = w
                     if w > c[s2]:
                         c[s2] = w
-            return (kuhn(t0, m, p0, p1, c[0], c[1], c[2]),
-                    kuhn(t1, m, q0, q1, c[3], c[4], c[5]),
-                    kuhn(t2, m, r0, r1, c[6], c[7], c[8]))
+            c0, c1, c2, c6, c7, c8 = c[0], c[1], c[2], c[6], c[7], c[8]
+            kp = kuhn(t0, m, p0, p1, c0, c1, c2)
+            return (kp, kuhn(t1, m, q0, q1, c[3], c[4], c[5]),
+                    kp if kd_like_kp and c6 == c0 and c7 == c1 and c8 == c2
+                    else kuhn(t2, m, r0, r1, c6, c7, c8))
         return evaluate
 
     def _evaluate_array(self, e: ArrayLike, de: ArrayLike) -> FuzzyGains:
