@@ -186,3 +186,44 @@ def test_reference_values_fly_as_the_reference_function(kind):
     assert max(a) - min(a) > 0.05                         # the doublet was flown
     with pytest.raises(ValueError, match="reference_values"):
         fl_.fly(10, reference_values=[0.1] * 9)
+
+
+def test_support_derivative_channels_follow_kd():
+    """A support PID's derivative runs in its own channel, switched on only when its kd
+    is not zero: with the design's PI support loops (kd = 0) it is off, and with kd set
+    on the roll and airspeed PIDs the native flight still flies as the Python loops; every
+    switch is off after the flight."""
+    from jsbcub.axes import step_reference
+    from jsbcub.kernel import STOP, SignalLog, offset_references, run_flight, start_at
+    from jsbcub.native import NativePitchFlight
+    fl = _flight(15.0, 150.0, "classical")
+    ax, tr, sim = AXES["pitch"], fl.trim, fl.sim
+    pid = ControllerSpec("p", "pid", -20.0, -6.0, -1.5)
+    base = {"theta": tr.theta_rad, "phi": tr.phi_rad, "psi": float(tr.state[8]),
+            "airspeed": tr.airspeed_mps}
+
+    def loops(kd: float):
+        ap = axis_autopilot(ax, AxisLoop(ax, pid.build(ax)), tr)
+        ap.loops[0].outer.kd = kd
+        ap.loops[2].pid.kd = kd / 10
+        return ap
+    sim.reset()
+    start_at(sim, tr.state, tr.inputs)
+    off = NativePitchFlight(sim, loops(0.0), {**base, "theta": base["theta"] + 0.087})
+    assert set(off._switches.values()) == {0.0}
+    for kd in (0.0, 0.3):
+        sim.reset()
+        start_at(sim, tr.state, tr.inputs)
+        res = run_flight(sim, 960, loops=loops(kd),
+                         references=offset_references(base, [("theta", step_reference)]),
+                         logger=SignalLog(ax.index, "theta", base["theta"]), divergence=STOP)
+        sim.reset()
+        start_at(sim, tr.state, tr.inputs)
+        flight = NativePitchFlight(sim, loops(kd), {**base, "theta": base["theta"] + 0.087})
+        y, diverged = flight.fly(960, reference=lambda t: base["theta"] + 0.087)
+        assert not diverged and not res.diverged
+        assert np.max(np.abs(np.array(y) - res.log["signal"][1:])) <= TOL
+        assert all(sim[k] == pytest.approx(0.0, abs=0.0) for k in flight._switches)
+        if kd:
+            assert set(flight._switches.values()) == {1.0}
+            assert abs(sim["ap/roll-d"]) > 0.0          # the derivative state was flown

@@ -77,29 +77,37 @@ def _sat(x: str, lo: str, hi: str) -> str:
             "</ifthen>")
 
 
-def _pid_components(name: str, y: str, derivative_on: str, output: str | None = None) -> str:
+def _pid_components(name: str, y: str, derivative_on: str, output: str | None = None
+                    ) -> tuple[str, str, str]:
     """One :class:`~jsbcub.controllers.pid.PID` (back-calculation anti-windup) as
-    components, in the order of its update; its output is ap/<name>-u."""
+    components, in the order of its update, in three parts: the error, the filtered
+    derivative (its state; a channel of its own for a support loop, run only when the
+    loop's kd is not zero: kd d is then zero whatever d is), and the output ap/<name>-u
+    with the integrator."""
     k = f"ap/{name}"
     e = _diff(_p(f"{k}-ref"), _p(y))
-    out = _fn(f"{k}-e", e)
+    before = _fn(f"{k}-e", e)
     sig = _p(f"{k}-e") if derivative_on == "error" else _prod("<value>-1.0</value>", _p(y))
     # d = (d + n (sig - prev)) / (1 + n dt)
-    out += _fn(f"{k}-d", _quot(
+    deriv = _fn(f"{k}-d", _quot(
         _sum(_p(f"{k}-d"), _prod(_p(f"{k}-n"), _diff(sig, _p(f"{k}-prev")))),
         _sum("<value>1.0</value>", _prod(_p(f"{k}-n"), _p("ap/dt")))))
-    out += _fn(f"{k}-prev", sig)
+    deriv += _fn(f"{k}-prev", sig)
     # v = kp (b r - y) + ki I + kd d
-    out += _fn(f"{k}-v", _sum(
+    after = _fn(f"{k}-v", _sum(
         _prod(_p(f"{k}-kp"), _diff(_prod(_p(f"{k}-b"), _p(f"{k}-ref")), _p(y))),
         _prod(_p(f"{k}-ki"), _p(f"{k}-i")), _prod(_p(f"{k}-kd"), _p(f"{k}-d"))))
-    out += _fn(f"{k}-u", _sat(_p(f"{k}-v"), _p(f"{k}-lo"), _p(f"{k}-hi")), output=output)
+    after += _fn(f"{k}-u", _sat(_p(f"{k}-v"), _p(f"{k}-lo"), _p(f"{k}-hi")), output=output)
     # I += dt (e + (u - v) / (ki tt)), only if ki != 0
-    out += _fn(f"{k}-i", "<ifthen>" + f"<nq>{_p(f'{k}-ki')}<value>0.0</value></nq>" + _sum(
+    after += _fn(f"{k}-i", "<ifthen>" + f"<nq>{_p(f'{k}-ki')}<value>0.0</value></nq>" + _sum(
         _p(f"{k}-i"), _prod(_p("ap/dt"), _sum(_p(f"{k}-e"), _quot(
             _diff(_p(f"{k}-u"), _p(f"{k}-v")), _prod(_p(f"{k}-ki"), _p(f"{k}-tt")))))) +
         _p(f"{k}-i") + "</ifthen>")
-    return out
+    return before, deriv, after
+
+
+def _channel(name: str, execute: str, body: str) -> str:
+    return f"  <channel name=\"{name}\" execute=\"{execute}\">\n{body}  </channel>\n"
 
 
 def render_autopilot_system() -> str:
@@ -107,45 +115,53 @@ def render_autopilot_system() -> str:
     (tests/test_native.py checks that it is this rendering)."""
     props = ["ap/enabled", "ap/pitch-internal", "ap/dt", "ap/m-theta", "ap/m-phi", "ap/m-p",
              "ap/m-r", "ap/m-airspeed", "ap/roll-kin", "ap/roll-lim", "ap/yaw-a", "ap/yaw-b",
-             "ap/yaw-c", "ap/yaw-d", "ap/yaw-lo", "ap/yaw-hi", "ap/yaw-s"]
+             "ap/yaw-c", "ap/yaw-d", "ap/yaw-lo", "ap/yaw-hi", "ap/yaw-s",
+             "ap/roll-derivative", "ap/speed-derivative"]
     for n in _PIDS:
         props += [f"ap/{n}-{q}" for q in _PID_PARAMS + ("d", "prev", "i")]
     head = "\n".join(f"  <property value=\"0.0\">{p}</property>" for p in props)
     # The commands are written straight to the FCS (the Python loop's 0.0 + u differs
     # from u only for u = -0.0, which the FCS's trim sum makes +0.0 either way).
-    pitch = _pid_components("pitch", *_PIDS["pitch"], output="fcs/elevator-cmd-rad")
-    body = _pid_components("roll", *_PIDS["roll"])
+    pitch = "".join(_pid_components("pitch", *_PIDS["pitch"], output="fcs/elevator-cmd-rad"))
+    roll_e, roll_d, body = _pid_components("roll", *_PIDS["roll"])
     # airspeed of the previous frame's FGAuxiliary (JSBSim runs the systems before it), m/s
     body += _fn("ap/m-airspeed", _prod(_p("velocities/vt-fps"), f"<value>{FT}</value>"))
-    body += _pid_components("speed", *_PIDS["speed"], output="fcs/throttle-cmd-norm")
+    speed_e, speed_d, speed = _pid_components("speed", *_PIDS["speed"],
+                                              output="fcs/throttle-cmd-norm")
+    body2 = speed
     # roll attitude: aileron = sat(k_p (p_cmd - p), +/- limit)
     # (each saturation reads a property: the expression inside it would be evaluated up to
     # three times, once per comparison and once for the value)
-    body += _fn("ap/aileron-v", _prod(_p("ap/roll-kin"), _diff(_p("ap/roll-u"), _p("ap/m-p"))))
-    body += _fn("ap/aileron", _sat(_p("ap/aileron-v"),
+    body2 += _fn("ap/aileron-v", _prod(_p("ap/roll-kin"), _diff(_p("ap/roll-u"), _p("ap/m-p"))))
+    body2 += _fn("ap/aileron", _sat(_p("ap/aileron-v"),
                                    _prod("<value>-1.0</value>", _p("ap/roll-lim")),
                                    _p("ap/roll-lim")), output="fcs/aileron-cmd-rad")
     # yaw damper (first-order Tustin filter): y = sat(c s + d x); s = a s + b x
-    body += _fn("ap/yaw-v", _sum(_prod(_p("ap/yaw-c"), _p("ap/yaw-s")),
+    body2 += _fn("ap/yaw-v", _sum(_prod(_p("ap/yaw-c"), _p("ap/yaw-s")),
                                  _prod(_p("ap/yaw-d"), _p("ap/m-r"))))
-    body += _fn("ap/yaw-y", _sat(_p("ap/yaw-v"), _p("ap/yaw-lo"), _p("ap/yaw-hi")),
+    body2 += _fn("ap/yaw-y", _sat(_p("ap/yaw-v"), _p("ap/yaw-lo"), _p("ap/yaw-hi")),
                 output="fcs/rudder-cmd-rad")
-    body += _fn("ap/yaw-s", _sum(_prod(_p("ap/yaw-a"), _p("ap/yaw-s")),
+    body2 += _fn("ap/yaw-s", _sum(_prod(_p("ap/yaw-a"), _p("ap/yaw-s")),
                                  _prod(_p("ap/yaw-b"), _p("ap/m-r"))))
     # the state of this frame, for the next frame's commands
     for m, src in (("theta", "attitude/theta-rad"), ("phi", "attitude/phi-rad"),
                    ("p", "velocities/p-rad_sec"), ("r", "velocities/r-rad_sec")):
-        body += _fn(f"ap/m-{m}", _p(src))
+        body2 += _fn(f"ap/m-{m}", _p(src))
     return ("<?xml version=\"1.0\"?>\n<!--\n  jsbcub's native autopilot (src/jsbcub/native.py "
             "renders this file; do not edit):\n  the GA pitch objective's PID and support "
             "loops as JSBSim components. The pitch\n  channel runs while ap/pitch-internal "
-            "is 1, the support loops while ap/enabled is 1\n  (jsbcub.native switches both "
-            "off after a flight). The Python loops are the\n  reference "
+            "is 1, the support loops while ap/enabled is 1\n  (a support PID's derivative while "
+            "ap/<loop>-derivative is 1: its kd is not zero;\n  jsbcub.native switches them "
+            "all off after a flight). The Python loops are the\n  reference "
             "(tests/test_native.py).\n-->\n"
             f"<system name=\"{SYSTEM_FILE}\">\n{head}\n"
-            f"  <channel name=\"pitch\" execute=\"ap/pitch-internal\">\n{pitch}  </channel>\n"
-            f"  <channel name=\"support\" execute=\"ap/enabled\">\n{body}  </channel>\n"
-            "</system>\n")
+            + _channel("pitch", "ap/pitch-internal", pitch)
+            + _channel("support", "ap/enabled", roll_e)
+            + _channel("support-roll-derivative", "ap/roll-derivative", roll_d)
+            + _channel("support-roll", "ap/enabled", body + speed_e)
+            + _channel("support-speed-derivative", "ap/speed-derivative", speed_d)
+            + _channel("support-commands", "ap/enabled", body2)
+            + "</system>\n")
 
 
 def supports(loops: Any) -> bool:
@@ -199,6 +215,10 @@ class NativePitchFlight:
              "ap/roll-kin": ra.k_p, "ap/roll-lim": ra.limit}
         pids = [("roll", ra.outer, refs.get("phi", 0.0)),
                 ("speed", sp.pid, refs.get("airspeed", sp.trim_airspeed))]
+        # a support PID's derivative channel runs only if its kd is not zero (kd d is
+        # zero then, whatever d is); switched on with the flight, off after it
+        self._switches = {f"ap/{name}-derivative": 0.0 if pid.kd == 0.0 else 1.0
+                          for name, pid, _ in pids}
         ax.controller.reset()
         if self.inside:
             pids.insert(0, ("pitch", ax.controller, refs["theta"]))
@@ -246,6 +266,8 @@ class NativePitchFlight:
             apply = environment.apply
         sim["ap/enabled"] = 1.0
         sim["ap/pitch-internal"] = 1.0 if self.inside else 0.0
+        for k, v in self._switches.items():
+            sim[k] = v
         try:
             if self.inside:
                 self._fly_inside(steps, apply, out, reference_values)
@@ -256,6 +278,8 @@ class NativePitchFlight:
         finally:
             sim["ap/enabled"] = 0.0
             sim["ap/pitch-internal"] = 0.0
+            for k in self._switches:
+                sim[k] = 0.0
             sim._last = None            # the state cache of the Python loop is stale
         x = sim.state()
         return out, not all(isfinite(v) for v in x)

@@ -3,7 +3,8 @@
   jsbcub's native autopilot (src/jsbcub/native.py renders this file; do not edit):
   the GA pitch objective's PID and support loops as JSBSim components. The pitch
   channel runs while ap/pitch-internal is 1, the support loops while ap/enabled is 1
-  (jsbcub.native switches both off after a flight). The Python loops are the
+  (a support PID's derivative while ap/<loop>-derivative is 1: its kd is not zero;
+  jsbcub.native switches them all off after a flight). The Python loops are the
   reference (tests/test_native.py).
 -->
 <system name="jsbcub_autopilot">
@@ -24,6 +25,8 @@
   <property value="0.0">ap/yaw-lo</property>
   <property value="0.0">ap/yaw-hi</property>
   <property value="0.0">ap/yaw-s</property>
+  <property value="0.0">ap/roll-derivative</property>
+  <property value="0.0">ap/speed-derivative</property>
   <property value="0.0">ap/pitch-kp</property>
   <property value="0.0">ap/pitch-ki</property>
   <property value="0.0">ap/pitch-kd</property>
@@ -85,12 +88,16 @@
     <fcs_function name="ap/roll-e">
       <function><difference><property>ap/roll-ref</property><property>ap/m-phi</property></difference></function>
     </fcs_function>
+  </channel>
+  <channel name="support-roll-derivative" execute="ap/roll-derivative">
     <fcs_function name="ap/roll-d">
       <function><quotient><sum><property>ap/roll-d</property><product><property>ap/roll-n</property><difference><property>ap/roll-e</property><property>ap/roll-prev</property></difference></product></sum><sum><value>1.0</value><product><property>ap/roll-n</property><property>ap/dt</property></product></sum></quotient></function>
     </fcs_function>
     <fcs_function name="ap/roll-prev">
       <function><property>ap/roll-e</property></function>
     </fcs_function>
+  </channel>
+  <channel name="support-roll" execute="ap/enabled">
     <fcs_function name="ap/roll-v">
       <function><sum><product><property>ap/roll-kp</property><difference><product><property>ap/roll-b</property><property>ap/roll-ref</property></product><property>ap/m-phi</property></difference></product><product><property>ap/roll-ki</property><property>ap/roll-i</property></product><product><property>ap/roll-kd</property><property>ap/roll-d</property></product></sum></function>
     </fcs_function>
@@ -106,12 +113,16 @@
     <fcs_function name="ap/speed-e">
       <function><difference><property>ap/speed-ref</property><property>ap/m-airspeed</property></difference></function>
     </fcs_function>
+  </channel>
+  <channel name="support-speed-derivative" execute="ap/speed-derivative">
     <fcs_function name="ap/speed-d">
       <function><quotient><sum><property>ap/speed-d</property><product><property>ap/speed-n</property><difference><property>ap/speed-e</property><property>ap/speed-prev</property></difference></product></sum><sum><value>1.0</value><product><property>ap/speed-n</property><property>ap/dt</property></product></sum></quotient></function>
     </fcs_function>
     <fcs_function name="ap/speed-prev">
       <function><property>ap/speed-e</property></function>
     </fcs_function>
+  </channel>
+  <channel name="support-commands" execute="ap/enabled">
     <fcs_function name="ap/speed-v">
       <function><sum><product><property>ap/speed-kp</property><difference><product><property>ap/speed-b</property><property>ap/speed-ref</property></product><property>ap/m-airspeed</property></difference></product><product><property>ap/speed-ki</property><property>ap/speed-i</property></product><product><property>ap/speed-kd</property><property>ap/speed-d</property></product></sum></function>
     </fcs_function>
