@@ -32,7 +32,10 @@ scenario_flights_per_s: run_scenario of heading_90 flown for 60 s (trim, 7 loops
 
 Usage: python scripts/bench_core.py [--json] [--steps N] [--repeat R] [--tune-fraction F]
 Each figure is the best of R repeats (least disturbed by the machine's other load); the
-machine's load average over the run is in `load_avg_1min`.
+machine's load average over the run is in `load_avg_1min`, and `cpu_steal_frac` is the
+share of the CPU time over the run that a virtual machine's host took (/proc/stat's
+steal; null where there is none to read): the load average does not show it, and the
+wall times above grow with it.
 """
 
 from __future__ import annotations
@@ -59,6 +62,19 @@ ROOT = Path(__file__).resolve().parent
 GENES = np.array([20.0, 60.0, 1.5])        # a stable pitch PID (|Kp|, |Ki|, |Kd|)
 
 
+def _cpu_times() -> tuple[int, int] | None:
+    """(steal, total) jiffies of all CPUs from /proc/stat, or None if unreadable."""
+    try:
+        with open("/proc/stat") as f:
+            fields = f.readline().split()
+    except OSError:
+        return None
+    if not fields or fields[0] != "cpu" or len(fields) < 9:
+        return None
+    v = [int(x) for x in fields[1:9]]       # user nice system idle iowait irq softirq steal
+    return v[7], sum(v)
+
+
 def best(fn, repeat: int) -> float:
     times = []
     for _ in range(repeat):
@@ -79,6 +95,7 @@ def main() -> None:
     if not 0.0 <= args.tune_fraction <= 1.0:
         ap.error(f"--tune-fraction {args.tune_fraction}; valid: 0..1")
     n = args.steps
+    cpu0 = _cpu_times()
     sim = Simulator()
     tr = trim(sim)
     fdm = sim.fdm
@@ -126,6 +143,9 @@ def main() -> None:
     out.update(scenario_speed(args.repeat))
     out.update(tune_times(args.tune_fraction))
     out["load_avg_1min"] = os.getloadavg()[0]
+    cpu1 = _cpu_times()
+    out["cpu_steal_frac"] = (None if cpu0 is None or cpu1 is None or cpu1[1] <= cpu0[1]
+                             else (cpu1[0] - cpu0[0]) / (cpu1[1] - cpu0[1]))
     if args.json:
         print(json.dumps(out, indent=2))
     else:
@@ -138,7 +158,8 @@ def main() -> None:
         for k in ("loop_pid_ratio", "loop_fuzzy_ratio", "loop_pid_before_ratio",
                   "loop_fuzzy_before_ratio", "bare_960_s", "objective_pid_s",
                   "objective_fuzzy_s", "instance_s", "scenario_flights_per_s",
-                  "tune_pitch_pid_s", "tune_pitch_fuzzy_s", "tune_fraction", "load_avg_1min"):
+                  "tune_pitch_pid_s", "tune_pitch_fuzzy_s", "tune_fraction", "load_avg_1min",
+                  "cpu_steal_frac"):
             print(f"{k:<24} {out[k]!r:>12}")
 
 
