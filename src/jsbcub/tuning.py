@@ -260,11 +260,6 @@ def make_axis_evaluator(cost: AxisCost, workers: int = 2, scheduler: str | None 
     opts: dict[str, Any] = {}
     if backend in ("process", "dask"):
         opts["workers"] = workers
-    if backend == "process":
-        # the changed rows of a generation are flights of one length: one task per worker
-        # (4 smaller ones left a core idle on the last: 25.2-26.2 s against 26.2-31.6 s
-        # for the thesis-sized fuzzy PID run, scripts/bench_core.py); the same costs
-        opts["chunks_per_worker"] = 1
     if backend == "dask" and scheduler is not None:
         opts["scheduler"] = scheduler
         opts["timeout_s"] = scheduler_timeout_s

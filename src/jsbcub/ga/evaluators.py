@@ -154,11 +154,13 @@ class ProcessPoolEvaluator(_Backend):
     """Local process-pool backend (``concurrent.futures.ProcessPoolExecutor``).
 
     `workers` defaults to ``os.cpu_count()``; `chunksize` (rows per task) defaults to
-    ceil(n / (`chunks_per_worker` workers)), `chunks_per_worker` to 4 (rows of unequal
-    cost balance out; 1: one task per worker, for rows that cost alike, e.g. the GA's
-    flights, whose few changed rows per generation the tail of small tasks left a core
-    idle on). The pool lives until :meth:`close` (or the ``with`` block ends) and
-    is reused across generations. `mp_context` is the multiprocessing start method; "spawn"
+    ceil(n / (`chunks_per_worker` workers)), `chunks_per_worker` to 4: rows of unequal cost,
+    and workers slowed unequally by the machine's other load, balance out. 1 (one task per
+    worker) saves the tail of small tasks when rows cost alike on an idle machine (the
+    thesis-sized fuzzy PID tuning, scripts/bench_core.py, was a few per cent faster), but
+    on a loaded virtual machine it was slower even against older, slower flights with 4,
+    so `jsbcub tune` keeps 4. The pool lives until :meth:`close` (or the ``with`` block
+    ends) and is reused across generations. `mp_context` is the multiprocessing start method; "spawn"
     (default) gives every worker a clean interpreter, which is what a simulator library
     holding global state needs. The workers start here (so that a failing initializer fails
     here) and die with this process (:func:`die_with_parent`).
