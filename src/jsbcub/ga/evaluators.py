@@ -160,10 +160,10 @@ class ProcessPoolEvaluator(_Backend):
     thesis-sized fuzzy PID tuning, scripts/bench_core.py, was a few per cent faster), but
     on a loaded virtual machine it was slower even against older, slower flights with 4,
     so `jsbcub tune` keeps 4. The pool lives until :meth:`close` (or the ``with`` block
-    ends) and is reused across generations. `mp_context` is the multiprocessing start method; "spawn"
-    (default) gives every worker a clean interpreter, which is what a simulator library
-    holding global state needs. The workers start here (so that a failing initializer fails
-    here) and die with this process (:func:`die_with_parent`).
+    ends) and is reused across generations. `mp_context` is the multiprocessing start
+    method; "spawn" (default) gives every worker a clean interpreter, which is what a
+    simulator library holding global state needs. The workers start here (so that a
+    failing initializer fails here) and die with this process (:func:`die_with_parent`).
     """
 
     def __init__(self, fn: IndividualCost, workers: int | None = None, *,
