@@ -430,8 +430,7 @@ class DaskEvaluator(_Backend):
         items = list(items)
         if not items:
             return []
-        cs = self.chunksize or max(1, -(-len(items) // (self.chunks_per_worker
-                                                         * self.workers)))
+        cs = self.chunksize or max(1, -(-len(items) // (4 * self.workers)))
         chunks = [items[i:i + cs] for i in range(0, len(items), cs)]
         futures = self._client.map(functools.partial(_map_items, self.fn), chunks, pure=False)
         return [r for chunk in self._client.gather(futures) for r in chunk]
