@@ -450,16 +450,22 @@ def test_kill_and_resume_with_the_process_pool_is_bit_identical(pool, tmp_path):
     assert_same_run(resume(tmp_path, pool, cfg, progress=False), full)
 
 
-def test_one_task_per_worker_gives_the_same_costs(pool):
-    """chunks_per_worker=1 (what jsbcub tune asks for): the rows in 2 tasks instead of 8,
-    the same costs in the same order; a bad value is refused before any worker starts."""
-    pop = rng_of(1).uniform(0, 40, (37, 3))
-    with ProcessPoolEvaluator(PIDSurrogate(), workers=2, chunks_per_worker=1) as one:
-        assert np.array_equal(one(pop), pool(pop))
-        assert one.map(list(pop[:5])) == pool.map(list(pop[:5]))
-    for bad in (0, 1.5, True):
-        with pytest.raises(ValueError, match="chunks_per_worker must be an integer >= 1"):
-            ProcessPoolEvaluator(PIDSurrogate(), workers=2, chunks_per_worker=bad)
+def _pid_and_square(x: float) -> tuple[int, float]:
+    return os.getpid(), x * x
+
+
+def test_map_runs_another_function_on_the_same_workers(pool):
+    """map(items, fn=...) (jsbcub tune's verification flights): fn on the pool's workers,
+    results in order, the same as in this process; map without fn still applies the
+    evaluator's own function."""
+    items = [float(v) for v in rng_of(1).uniform(0, 40, 7)]
+    here = SerialEvaluator(PIDSurrogate()).map(items, fn=_pid_and_square)
+    there = pool.map(items, fn=_pid_and_square)
+    assert [v for _, v in there] == [v for _, v in here] == [x * x for x in items]
+    assert {p for p, _ in here} == {os.getpid()}
+    assert os.getpid() not in {p for p, _ in there}
+    pop = rng_of(2).uniform(0, 40, (5, 3))
+    assert pool.map(list(pop)) == [PIDSurrogate()(x) for x in pop]
 
 
 def test_pool_refuses_an_unpicklable_objective():

@@ -106,10 +106,14 @@ class SerialEvaluator(_Backend):
         pop = np.asarray(pop, dtype=float)
         return np.array([float(self.fn(row)) for row in pop], dtype=float)
 
-    def map(self, items: Sequence[Any]) -> list[Any]:
-        """``fn(item)`` for every item, in order: any picklable results (dicts, ...), for
-        callers that need more than one cost per item (jsbcub.montecarlo)."""
-        return [self.fn(x) for x in items]
+    def map(self, items: Sequence[Any], fn: Callable[[Any], Any] | None = None
+            ) -> list[Any]:
+        """``fn(item)`` for every item (`fn` default this evaluator's), in order: any
+        picklable results (dicts, ...), for callers that need more than one cost per item
+        (jsbcub.montecarlo) or another function on the same workers (jsbcub.tuning's
+        verification flights)."""
+        f = self.fn if fn is None else fn
+        return [f(x) for x in items]
 
 
 _PR_SET_PDEATHSIG = 1          # linux/prctl.h
@@ -154,13 +158,11 @@ class ProcessPoolEvaluator(_Backend):
     """Local process-pool backend (``concurrent.futures.ProcessPoolExecutor``).
 
     `workers` defaults to ``os.cpu_count()``; `chunksize` (rows per task) defaults to
-    ceil(n / (`chunks_per_worker` workers)), `chunks_per_worker` to 4: rows of unequal cost,
-    and workers slowed unequally by the machine's other load, balance out. 1 (one task per
-    worker) saves the tail of small tasks when rows cost alike on an idle machine (the
-    thesis-sized fuzzy PID tuning, scripts/bench_core.py, was a few per cent faster), but
-    on a loaded virtual machine it was slower even against older, slower flights with 4,
-    so `jsbcub tune` keeps 4. The pool lives until :meth:`close` (or the ``with`` block
-    ends) and is reused across generations. `mp_context` is the multiprocessing start
+    ceil(n / (4 workers)): rows of unequal cost, and workers slowed unequally by the
+    machine's other load, balance out (one task per worker was a few per cent faster for
+    the thesis-sized fuzzy PID tuning on an idle machine, scripts/bench_core.py, and slower
+    on a loaded one). The pool lives until :meth:`close` (or the ``with`` block ends) and
+    is reused across generations. `mp_context` is the multiprocessing start
     method; "spawn" (default) gives every worker a clean interpreter, which is what a
     simulator library holding global state needs. The workers start here (so that a
     failing initializer fails here) and die with this process (:func:`die_with_parent`).
@@ -168,8 +170,7 @@ class ProcessPoolEvaluator(_Backend):
 
     def __init__(self, fn: IndividualCost, workers: int | None = None, *,
                  initializer: Callable[..., Any] | None = None, initargs: tuple = (),
-                 chunksize: int | None = None, mp_context: str = "spawn",
-                 chunks_per_worker: int = 4) -> None:
+                 chunksize: int | None = None, mp_context: str = "spawn") -> None:
         if not callable(fn):
             raise ValueError(f"fn must be callable, got {fn!r}")
         try:
@@ -185,11 +186,6 @@ class ProcessPoolEvaluator(_Backend):
                              f"1..{MAX_WORKERS}")
         if chunksize is not None and chunksize < 1:
             raise ValueError(f"chunksize must be >= 1, got {chunksize}")
-        if isinstance(chunks_per_worker, bool) or not isinstance(chunks_per_worker, int) \
-                or chunks_per_worker < 1:
-            raise ValueError(f"chunks_per_worker must be an integer >= 1, got "
-                             f"{chunks_per_worker!r}")
-        self.chunks_per_worker = chunks_per_worker
         self.fn = fn
         self.workers = workers
         self.chunksize = chunksize
@@ -214,19 +210,20 @@ class ProcessPoolEvaluator(_Backend):
         n = len(pop)
         if n == 0:
             return np.empty(0)
-        cs = self.chunksize or max(1, -(-n // (self.chunks_per_worker * self.workers)))
+        cs = self.chunksize or max(1, -(-n // (4 * self.workers)))
         return np.array([float(c) for c in self._pool.map(self.fn, list(pop), chunksize=cs)],
                         dtype=float)
 
-    def map(self, items: Sequence[Any]) -> list[Any]:
-        """``fn(item)`` for every item on the pool, results in submission order (any
-        picklable results); chunks as for a population."""
+    def map(self, items: Sequence[Any], fn: Callable[[Any], Any] | None = None
+            ) -> list[Any]:
+        """``fn(item)`` for every item on the pool (`fn` a picklable module-level function,
+        default this evaluator's), results in submission order (any picklable results);
+        chunks as for a population."""
         if self._pool is None:
             raise RuntimeError("ProcessPoolEvaluator is closed")
         items = list(items)
-        cs = self.chunksize or max(1, -(-len(items) // (self.chunks_per_worker
-                                                         * self.workers)))
-        return list(self._pool.map(self.fn, items, chunksize=cs))
+        cs = self.chunksize or max(1, -(-len(items) // (4 * self.workers)))
+        return list(self._pool.map(self.fn if fn is None else fn, items, chunksize=cs))
 
     def close(self) -> None:
         if self._pool is not None:
@@ -422,9 +419,11 @@ class DaskEvaluator(_Backend):
         return np.array([c for chunk in self._client.gather(futures) for c in chunk],
                         dtype=float)
 
-    def map(self, items: Sequence[Any]) -> list[Any]:
-        """``fn(item)`` for every item on the cluster, in tasks of `chunksize` items,
-        results in submission order (any picklable results)."""
+    def map(self, items: Sequence[Any], fn: Callable[[Any], Any] | None = None
+            ) -> list[Any]:
+        """``fn(item)`` for every item on the cluster (`fn` a picklable module-level
+        function, default this evaluator's), in tasks of `chunksize` items, results in
+        submission order (any picklable results)."""
         if self._client is None:
             raise RuntimeError("DaskEvaluator is closed")
         items = list(items)
@@ -432,7 +431,9 @@ class DaskEvaluator(_Backend):
             return []
         cs = self.chunksize or max(1, -(-len(items) // (4 * self.workers)))
         chunks = [items[i:i + cs] for i in range(0, len(items), cs)]
-        futures = self._client.map(functools.partial(_map_items, self.fn), chunks, pure=False)
+        futures = self._client.map(functools.partial(_map_items,
+                                                     self.fn if fn is None else fn),
+                                   chunks, pure=False)
         return [r for chunk in self._client.gather(futures) for r in chunk]
 
     def close(self) -> None:
