@@ -55,7 +55,8 @@ from .resources import _at_import, controllers_dir
 
 __all__ = ["AXES", "Axis", "AxisLoop", "ControllerSpec", "AxisFlight",
            "STEP_RAD", "STEP_S", "DOUBLET_RAD", "DOUBLET_S", "axis_autopilot",
-           "step_reference", "doublet_reference", "evaluate_controller", "TUNED_DIR",
+           "step_reference", "doublet_reference", "evaluate_controller", "fly_profile",
+           "FlightJob", "TUNED_DIR",
            "load_tuned", "classic_spec", "thesis_specs", "comparison_specs",
            "CONTROLLER_KINDS", "default_fuzzy_scaling", "design_axis_pid", "get_axis",
            "gains_from_genes", "genes_from_gains", "CONTROLLER_BUILDERS",
@@ -356,17 +357,38 @@ def _metrics(axis: Axis, res: Mapping[str, Any], profile: str) -> dict[str, floa
     return out
 
 
+FlightJob = tuple[Axis, ControllerSpec | Loop, str, int | None, float, float, str, str]
+"""One flight of :func:`evaluate_controller`: (axis, controller, profile, turbulence seed,
+airspeed, altitude, gains, aircraft)."""
+
+
+def fly_profile(job: FlightJob) -> dict[str, Any]:
+    """One flight of :func:`evaluate_controller` in this process (its AxisFlight for the
+    trim point, :meth:`AxisFlight.fly`): a module-level function of picklable arguments, so
+    that an evaluation backend's workers can fly it (``ev.map(jobs, fn=fly_profile)``)."""
+    ax, spec, profile, seed, airspeed, altitude, gains, aircraft = job
+    return _flight(airspeed, altitude, gains, aircraft).fly(ax, spec, profile, seed)
+
+
 def evaluate_controller(axis: Axis | str, spec: ControllerSpec | Loop,
                         turbulence_seed: int | None = None, airspeed: float = 15.0,
                         altitude: float = 150.0, gains: str = "classical",
                         traces: dict[str, Any] | None = None,
-                        aircraft: str = "j3cub") -> dict[str, Any]:
+                        aircraft: str = "j3cub",
+                        run_flights: Callable[[list[FlightJob]], list[dict[str, Any]]]
+                        | None = None) -> dict[str, Any]:
     """Step and doublet metrics of one controller on one axis (nonlinear JSBSim);
     `traces`, when given, receives the two flights (``"step"``, ``"doublet"``: t,
-    reference, signal arrays, rad) for figures."""
+    reference, signal arrays, rad) for figures. `run_flights` flies the two
+    :data:`FlightJob` s, results in order (default: :func:`fly_profile` here, one after the
+    other); ``lambda jobs: ev.map(jobs, fn=fly_profile)`` flies them on an evaluation
+    backend's workers (the same numbers: a flight does not depend on the process)."""
     ax = get_axis(axis) if isinstance(axis, str) else axis
-    fl = _flight(airspeed, altitude, gains, aircraft)
-    flown = {p: fl.fly(ax, spec, p, turbulence_seed) for p in ("step", "doublet")}
+    profiles = ("step", "doublet")
+    jobs: list[FlightJob] = [(ax, spec, p, turbulence_seed, airspeed, altitude, gains,
+                              aircraft) for p in profiles]
+    results = [fly_profile(j) for j in jobs] if run_flights is None else run_flights(jobs)
+    flown = dict(zip(profiles, results, strict=True))
     if traces is not None:
         traces.update(flown)
     step = _metrics(ax, flown["step"], "step")

@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -41,6 +43,7 @@ from .axes import (
     design_axis_pid,
     doublet_reference,
     evaluate_controller,
+    fly_profile,
     gains_from_genes,
     genes_from_gains,
     get_axis,
@@ -345,54 +348,60 @@ def run_tuning(axis: str, kind: str, *, pop: int = 80, gens: int = 220, seed: in
         else:
             res = GeneticAlgorithm(cfg, ev, checkpoint_dir=run_dir, progress=progress,
                                    run=run_info).run(stop_after=stop_after)
-    wall = time.perf_counter() - t0
-    h = res.history
-    lines = ["generation,evaluations,best_cost,mean_cost"]
-    # repr of a Python float: the shortest text that reads back to the same double
-    lines += [f"{int(g)},{int(e)},{float(b)!r},{float(m)!r}" for g, e, b, m in
-              zip(h.generation, h.evaluations, h.best_cost, h.mean_cost, strict=True)]
-    if tune_scaling:
-        k1, k2 = float(res.x[3]), float(res.x[4])
-    label = f"{kind.replace('-', '_')}_ga" if kind == "fuzzy-pid" else "ga_pid"
-    fname = f"{axis}_{kind.replace('-', '_')}.json"
-    spec = ControllerSpec(label + ("_robust" if seeds else ""), kind, *gains_from_genes(res.x),
-                          k1=k1, k2=k2, source=f"jsbcub tune {axis} --controller {kind} "
-                          f"--robust {len(seeds)} --seed {seed}" if seeds else
-                          f"controllers/tuned/{fname}")
-    record: dict[str, Any] = {
-        "controller": spec.to_dict(),
-        "loop": axis,
-        "best_cost": res.cost,
-        "completed": res.completed,
-        "generation": res.generation,
-        "evaluations": res.n_evaluations,
-        "provenance": provenance(command=command, seeds={"ga": seed}, extra={
-            "made_by": f"jsbcub tune {axis} --controller {kind}",
-            "seed": seed, "objective": objective, "operators": operators,
-            "bounds": "loop" if bounds is None else bounds,
-            "genes": ["kp", "ki", "kd"] + (["k1", "k2"] if tune_scaling else []),
-            "ga_config": cfg.to_dict(),
-            "budget": {"pop": pop, "generations": gens, "evaluations": res.n_evaluations},
-            "test": f"{STEP_RAD} rad step of the {ax.signal} reference, {STEP_S} s, "
-                    f"JSBSim at 15 m/s, 150 m (jsbcub.tuning.AxisCost)" + (
-                        f", the mean over calm air and moderate Dryden seeds "
-                        f"{', '.join(map(str, seeds))} (--robust {len(seeds)})"
-                        if seeds else ""),
-            **({"turbulence_seeds": list(seeds)} if seeds else {}),
-            "backend": backend_used, "workers": workers, "wall_s_this_session": wall,
-            "run_dir": str(run_dir),
-        }),
-    }
-    name = f"{axis}_{kind.replace('-', '_')}.json"
-    if res.completed:
-        record["verified_nonlinear"] = evaluate_controller(ax, spec, aircraft=aircraft)
-    same = out_dir.resolve() == run_dir.resolve()
-    with output_set(run_dir) as stage:
-        write_text(stage / "history.csv", "\n".join(lines) + "\n")
-        res.plot(stage / "history.png", f"GA {kind} on the {axis} loop (seed {seed})")
-        if res.completed and same:
-            write_json(stage / name, record)
-        write_provenance(stage, record["provenance"])
+        wall = time.perf_counter() - t0
+        h = res.history
+        lines = ["generation,evaluations,best_cost,mean_cost"]
+        # repr of a Python float: the shortest text that reads back to the same double
+        lines += [f"{int(g)},{int(e)},{float(b)!r},{float(m)!r}" for g, e, b, m in
+                  zip(h.generation, h.evaluations, h.best_cost, h.mean_cost, strict=True)]
+        if tune_scaling:
+            k1, k2 = float(res.x[3]), float(res.x[4])
+        label = f"{kind.replace('-', '_')}_ga" if kind == "fuzzy-pid" else "ga_pid"
+        fname = f"{axis}_{kind.replace('-', '_')}.json"
+        spec = ControllerSpec(label + ("_robust" if seeds else ""), kind, *gains_from_genes(res.x),
+                              k1=k1, k2=k2, source=f"jsbcub tune {axis} --controller {kind} "
+                              f"--robust {len(seeds)} --seed {seed}" if seeds else
+                              f"controllers/tuned/{fname}")
+        record: dict[str, Any] = {
+            "controller": spec.to_dict(),
+            "loop": axis,
+            "best_cost": res.cost,
+            "completed": res.completed,
+            "generation": res.generation,
+            "evaluations": res.n_evaluations,
+            "provenance": provenance(command=command, seeds={"ga": seed}, extra={
+                "made_by": f"jsbcub tune {axis} --controller {kind}",
+                "seed": seed, "objective": objective, "operators": operators,
+                "bounds": "loop" if bounds is None else bounds,
+                "genes": ["kp", "ki", "kd"] + (["k1", "k2"] if tune_scaling else []),
+                "ga_config": cfg.to_dict(),
+                "budget": {"pop": pop, "generations": gens, "evaluations": res.n_evaluations},
+                "test": f"{STEP_RAD} rad step of the {ax.signal} reference, {STEP_S} s, "
+                        f"JSBSim at 15 m/s, 150 m (jsbcub.tuning.AxisCost)" + (
+                            f", the mean over calm air and moderate Dryden seeds "
+                            f"{', '.join(map(str, seeds))} (--robust {len(seeds)})"
+                            if seeds else ""),
+                **({"turbulence_seeds": list(seeds)} if seeds else {}),
+                "backend": backend_used, "workers": workers, "wall_s_this_session": wall,
+                "run_dir": str(run_dir),
+            }),
+        }
+        name = f"{axis}_{kind.replace('-', '_')}.json"
+        same = out_dir.resolve() == run_dir.resolve()
+        with output_set(run_dir) as stage:
+            write_text(stage / "history.csv", "\n".join(lines) + "\n")
+            # the verification's step and doublet fly on the GA's workers (each has the trim
+            # and instance built; the same numbers as here) while this process draws the plot
+            with ThreadPoolExecutor(1) as side:
+                verified = side.submit(evaluate_controller, ax, spec, aircraft=aircraft,
+                                       run_flights=partial(ev.map, fn=fly_profile)
+                                       ) if res.completed else None
+                res.plot(stage / "history.png", f"GA {kind} on the {axis} loop (seed {seed})")
+                if verified is not None:
+                    record["verified_nonlinear"] = verified.result()
+            if res.completed and same:
+                write_json(stage / name, record)
+            write_provenance(stage, record["provenance"])
     if res.completed and not same:
         with output_set(out_dir) as stage:
             write_json(stage / name, record)
