@@ -195,6 +195,19 @@ def test_log_reader_is_the_public_reads(flown):
     assert len(sim.log_reader()()) == 21
 
 
+def test_airspeed_altitude_is_air_data_bit_for_bit(flown):
+    """The environment's per-step read (Environment.apply) against the dict it replaced,
+    and the gust rates written back read as given."""
+    sim = flown[0]
+    ad = sim.air_data()
+    assert hexes(sim.airspeed_altitude()) == hexes([ad["airspeed_mps"], ad["altitude_m"]])
+    assert sim.airspeed_altitude()[1] == pytest.approx(150.0, abs=30.0)
+    sim.set_gust_rates(np.array([0.01, -0.02, 0.005]))
+    assert hexes(sim.gust_rates()) == hexes([0.01, -0.02, 0.005])
+    with pytest.raises(ValueError):
+        sim.set_gust_rates((0.01, 0.02))
+
+
 # -- whole flights: the GA objective and a scenario ----------------------------------------
 class _NoFastReads:
     """Hides the Simulator's fast reads, so the kernel and the recorder take the reference

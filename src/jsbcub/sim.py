@@ -368,6 +368,12 @@ class Simulator:
             "density_kgpm3": rho() * SLUG / FT**3,
         }
 
+    def airspeed_altitude(self) -> tuple[float, float]:
+        """(airspeed m/s, altitude m) of :meth:`air_data`, the two the environment needs
+        every step (:meth:`jsbcub.environment.Environment.apply`), without the dict."""
+        vt, h = self._air_getters[0], self._air_getters[3]
+        return vt() * FT, h() * FT
+
     def log_reader(self) -> Callable[[], list[float]]:
         """One row of a flight log as a closure returning a list: time (s), the four pilot
         commands, the four surfaces, airspeed (m/s), alpha, beta (rad), altitude (m), RPM,
@@ -419,8 +425,11 @@ class Simulator:
     def set_gust_rates(self, pqr_radps: Sequence[float]) -> None:
         """Rotational gust (air angular velocity in body axes, rad/s): subtracted from the
         body rates in the rate-damping terms of the aerodynamics."""
-        for f, v in zip(self._gust_rate_setters, pqr_radps, strict=True):
-            f(v)
+        fp, fq, fr = self._gust_rate_setters
+        p, q, r = pqr_radps
+        fp(p)
+        fq(q)
+        fr(r)
 
     def gust_rates(self) -> np.ndarray:
         """Rotational gust in body axes, rad/s: jsbcub's plus JSBSim's own turbulence."""

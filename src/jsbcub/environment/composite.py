@@ -42,6 +42,11 @@ if TYPE_CHECKING:
 
 __all__ = ["Environment", "EnvSample", "start_in_wind"]
 
+# the absent components, shared (read-only: a sample's arrays are not written in place)
+_ZERO3 = np.zeros(3)
+_ZERO6 = np.zeros(6)
+_ZERO3.flags.writeable = _ZERO6.flags.writeable = False
+
 _VEC_FIELDS = ("wind_ned", "gust_pqr", "steady_ned", "gust_ned", "turbulence_ned",
                "turbulence_pqr", "shear_ned", "shear_pqr")
 
@@ -168,8 +173,8 @@ class Environment:
         """Evaluate every model at flight time `t_s` and the simulator's current state,
         write the wind and rotational gust into the simulator, return what was applied.
         Call it every step BEFORE `sim.step()`."""
-        ad = sim.air_data()
-        s = self.evaluate(sim.state(), ad["airspeed_mps"], ad["altitude_m"], t_s)
+        airspeed, altitude = sim.airspeed_altitude()
+        s = self.evaluate(sim.state(), airspeed, altitude, t_s)
         sim.set_wind_ned(s.wind_ned)
         sim.set_gust_rates(s.gust_pqr)
         return s
@@ -189,23 +194,22 @@ class Environment:
         v_mean = v if self._t_prev is None else 0.5 * (v + self._v_prev)
         r = dcm_body_to_ned(state[6], state[7], state[8])
 
-        steady = self.wind.ned(t_s) if self.wind is not None else np.zeros(3)
+        steady = self.wind.ned(t_s) if self.wind is not None else _ZERO3
 
-        gust = np.zeros(3)
+        gust = np.zeros(3) if self.gusts else _ZERO3
         for g in self.gusts:
             if advance:
                 g.advance(t0, t_s, v_mean)
             gust += g.ned(t_s, r)
 
-        turb = np.zeros(6)
+        turb = _ZERO6
         if isinstance(self.turbulence, ContinuousTurbulence):
             turb = (self.turbulence.step(dt, v_mean) if advance and dt > 0.0
                     else self.turbulence.output())
         turb_ned = r @ turb[:3]
         turb_pqr = turb[3:]
 
-        shear = np.zeros(3)
-        shear_pqr = np.zeros(3)
+        shear = shear_pqr = _ZERO3
         if self.shear is not None:
             shear = self.shear.ned(altitude_m)
             hdot = -(r @ np.asarray(state[3:6], dtype=float))[2]
