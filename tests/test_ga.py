@@ -392,6 +392,50 @@ def test_checkpoint_is_plain_json_with_the_generator_state(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == [CHECKPOINT_NAME]   # no temp files left
 
 
+def test_checkpoints_are_written_in_order_off_the_main_thread(tmp_path, monkeypatch):
+    """Each generation's checkpoint is written by the background writer while the next
+    generation is evaluated, in generation order; run() returns only once the last one has
+    landed, and the run is the same as without a checkpoint."""
+    import threading
+
+    from jsbcub.ga import engine
+    written: list[tuple[str, int, int]] = []
+    real = engine.write_json
+
+    def record(path, data):
+        written.append((threading.current_thread().name, data["generation"],
+                        len(data["history"]["generation"])))
+        return real(path, data)
+
+    monkeypatch.setattr(engine, "write_json", record)
+    cfg = GAConfig(pop_size=12, generations=8, seed=4)
+    res = GeneticAlgorithm(cfg, sphere_with_holes, checkpoint_dir=tmp_path,
+                           progress=False).run()
+    assert [(g, n) for _, g, n in written] == [(g, g + 1) for g in range(9)]
+    assert all(t.startswith("jsbcub-ga-checkpoint") for t, _, _ in written)
+    assert load_checkpoint(tmp_path)["generation"] == 8
+    assert_same_run(res, GeneticAlgorithm(cfg, sphere_with_holes, progress=False).run())
+
+
+def test_a_failing_checkpoint_write_stops_the_run(tmp_path, monkeypatch):
+    """The writer's error is raised by run() (at the next generation's end), and the
+    checkpoint on disk is the last one written whole."""
+    from jsbcub.ga import engine
+    real = engine.write_json
+
+    def full_disk(path, data):
+        if data["generation"] == 3:
+            raise OSError(28, "No space left on device")
+        return real(path, data)
+
+    monkeypatch.setattr(engine, "write_json", full_disk)
+    cfg = GAConfig(pop_size=12, generations=8, seed=4)
+    with pytest.raises(OSError, match="No space left"):
+        GeneticAlgorithm(cfg, sphere_with_holes, checkpoint_dir=tmp_path,
+                         progress=False).run()
+    assert load_checkpoint(tmp_path)["generation"] == 2
+
+
 def test_sigkilled_run_resumes_to_the_uninterrupted_result(tmp_path):
     cfg = GAConfig(pop_size=30, generations=300, seed=21, mutations=GAOT_DEFAULT_MUTATIONS)
     child = textwrap.dedent(f"""

@@ -41,7 +41,9 @@ import json
 import math
 import platform
 import sys
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from concurrent.futures import Future, ThreadPoolExecutor
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
@@ -197,6 +199,8 @@ class GeneticAlgorithm:
                                        None if progress is False else progress)
         self._bounds = np.array(config.bounds, dtype=float)
         self._lo, self._hi = self._bounds[:, 0], self._bounds[:, 1]
+        self._writer: ThreadPoolExecutor | None = None
+        self._pending: Future[Path] | None = None
 
     @property
     def checkpoint_path(self) -> Path | None:
@@ -223,9 +227,10 @@ class GeneticAlgorithm:
         ilo, ihi = init[:, 0], init[:, 1]
         pop = np.minimum(ilo + rng.random((cfg.pop_size, cfg.n_genes)) * (ihi - ilo), ihi)
         st = _State(generation=0, pop=pop, costs=np.empty(0), rng=rng, n_evals=0)
-        st.costs = self._evaluate(st, pop)
-        self._end_generation(st)
-        return self._loop(st, stop_after)
+        with self._checkpointing():
+            st.costs = self._evaluate(st, pop)
+            self._end_generation(st)
+            return self._loop(st, stop_after)
 
     def resume(self, *, stop_after: int | None = None) -> GAResult:
         """Continue the run checkpointed in ``checkpoint_dir``; its config must equal this
@@ -235,9 +240,33 @@ class GeneticAlgorithm:
             raise ValueError("resume needs a checkpoint_dir")
         st = self._restore(verify_checkpoint(self.checkpoint_dir, self.config,
                                              self.run_info))
-        return self._loop(st, stop_after)
+        with self._checkpointing():
+            return self._loop(st, stop_after)
 
     # -- the loop ----------------------------------------------------------------------
+
+    @contextmanager
+    def _checkpointing(self) -> Iterator[None]:
+        """A run's checkpoint writer: one background thread writes each generation's
+        checkpoint (JSON, fsync, atomic replace) while the evaluator works on the next one,
+        so the workers do not wait for the disk. The writes go in order, one at a time; on
+        leaving, the last has landed (its error, if any, is raised; after an error of the
+        run itself, the last write still completes)."""
+        if self.checkpoint_dir is None:
+            yield
+            return
+        self._writer = ThreadPoolExecutor(1, thread_name_prefix="jsbcub-ga-checkpoint")
+        try:
+            yield
+            self._wait_checkpoint()
+        finally:
+            self._writer.shutdown(wait=True)
+            self._writer = self._pending = None
+
+    def _wait_checkpoint(self) -> None:
+        pending, self._pending = self._pending, None
+        if pending is not None:
+            pending.result()
 
     @staticmethod
     def _check_stop(stop_after: int | None) -> None:
@@ -315,7 +344,13 @@ class GeneticAlgorithm:
         h["best_fitness"].append(float(np.max(fit)))
         h["mean_fitness"].append(_finite_mean(fit))
         if self.checkpoint_dir is not None:
-            write_json(self.checkpoint_path, self._snapshot(st, fit))
+            snapshot = self._snapshot(st, fit)          # plain lists: not shared with st
+            self._wait_checkpoint()
+            if self._writer is None:
+                write_json(self.checkpoint_path, snapshot)
+            else:
+                self._pending = self._writer.submit(write_json, self.checkpoint_path,
+                                                    snapshot)
         if self._stream is not None:
             total = self.config.generations
             done = int(20 * st.generation / total) if total else 20
@@ -339,8 +374,8 @@ class GeneticAlgorithm:
             "population": [encode_floats(row) for row in st.pop],
             "costs": encode_floats(st.costs),
             "fitness": encode_floats(fit),
-            "history": {k: (v if k in ("generation", "evaluations") else encode_floats(v))
-                        for k, v in st.hist.items()},
+            "history": {k: (list(v) if k in ("generation", "evaluations")
+                            else encode_floats(v)) for k, v in st.hist.items()},
             "best": {"x": encode_floats(st.pop[ib]), "cost": encode_float(st.costs[ib])},
             "written_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
             "versions": {"python": platform.python_version(), "numpy": np.__version__},
