@@ -26,6 +26,8 @@ tune_pitch_pid_s, tune_pitch_fuzzy_s: wall time of the thesis-sized tuning run (
           and scales the GA's part, workers' start-up included, by (220 + 1) / (g + 1):
           an overestimate, ~1.5x at 0.1); tune_fraction and the measured
           tune_pitch_*_measured_s say so; --tune-fraction 0 skips it (null).
+          tune_pitch_*_tail_s: the part after the GA (verification flights on the
+          workers, the history plot, the files), not scaled.
           Targets <= 20 s (PID), <= 25 s (fuzzy PID) on 2 idle cores.
 scenario_flights_per_s: run_scenario of heading_90 flown for 60 s (trim, 7 loops, the
           scenario's full log every 2 steps), flights per second on one core.
@@ -243,6 +245,7 @@ def tune_times(fraction: float) -> dict[str, float | None]:
             wall = time.perf_counter() - t
         ga = rec["provenance"]["wall_s_this_session"]     # workers' start and the GA
         out[f"tune_pitch_{key}_measured_s"] = wall
+        out[f"tune_pitch_{key}_tail_s"] = wall - ga     # verification, plot, files
         # the GA's part scales with the generations, the verification flights and the
         # written files do not (the workers' start-up is scaled too: an overestimate)
         out[f"tune_pitch_{key}_s"] = (wall - ga) + ga * 221 / (gens + 1)
