@@ -88,32 +88,6 @@ def _dist(values: Sequence[float | None]) -> dict[str, Any]:
     return out
 
 
-def unit(metric: str) -> str:
-    """The unit of a requirement metric, from its name (SI; max_abs_error of airspeed m/s,
-    of altitude m, of angles rad)."""
-    if metric.endswith("_s"):
-        return " s"
-    if metric.endswith("_pct"):
-        return " %"
-    if metric.endswith("_deg"):
-        return " deg"
-    if metric.endswith("max_abs_error") or metric.endswith("rms_error"):
-        sig = metric.split(".")[0]
-        return {"airspeed": " m/s", "altitude": " m"}.get(sig, " rad")
-    return ""
-
-
-def bound_text(r: Mapping[str, Any]) -> str:
-    """``metric <= max`` / ``>= min`` of one requirement, with its unit."""
-    u = unit(r["metric"])
-    parts = []
-    if r.get("min") is not None:
-        parts.append(f">= {r['min']:g}{u}")
-    if r.get("max") is not None:
-        parts.append(f"<= {r['max']:g}{u}")
-    return " and ".join(parts)
-
-
 def _nominal(target: Any, seed: int, aircraft: str) -> dict[str, Any]:
     """The single calm-air flight with nominal parameters (the sampler, uncertainty none)."""
     from jsbcub.montecarlo import SampleRunner
@@ -130,6 +104,7 @@ def _misses(cell: Mapping[str, Any], requirements: Sequence[Mapping[str, Any]]
             ) -> dict[str, Any]:
     """Why a scenario fails: the nominal flight's missed requirements (metric value and
     bound) and the requirement met least often in the samples with its metric's median."""
+    from jsbcub.montecarlo import requirement_bound as bound_text
     nom = cell["nominal"]
     missed = []
     for r in requirements:
