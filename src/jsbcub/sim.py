@@ -235,6 +235,10 @@ class Simulator:
         self._as_loaded = {name: self._pm.get_node(name).get_double_value()
                            for name in sorted(self._catalog)
                            if name.startswith(_RESET_PREFIXES) or name in _RESET_PROPERTIES}
+        # their setters, bound once (a name lookup in the property tree costs more than
+        # the write)
+        self._restore = [(self._pm.get_node(name).set_double_value, val)
+                         for name, val in self._as_loaded.items()]
         self.reset()
 
     def reset(self) -> None:
@@ -251,8 +255,8 @@ class Simulator:
         pressure, which act on nothing."""
         fdm = self.fdm
         self.__dict__.pop("_jsbcub_parameters", None)
-        for name, val in self._as_loaded.items():
-            self._pm.get_node(name).set_double_value(val)
+        for set_value, val in self._restore:
+            set_value(val)
         with _QuietStdout():
             if not fdm.load_ic(self._reset_ic, False):
                 raise RuntimeError(f"JSBSim could not load {self._reset_ic}")
