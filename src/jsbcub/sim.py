@@ -230,15 +230,13 @@ class Simulator:
         self._ic["u-fps"].set_double_value(15.0 / FT)
         fdm.run_ic()
         self["propulsion/set-running"] = -1.0
-        # what a flight or a Monte Carlo sample may change, as loaded (reset() restores it)
         self._reset_ic = str(aircraft_dir() / RESET_IC_FILE)
-        self._as_loaded = {name: self._pm.get_node(name).get_double_value()
-                           for name in sorted(self._catalog)
-                           if name.startswith(_RESET_PREFIXES) or name in _RESET_PROPERTIES}
-        # their setters, bound once (a name lookup in the property tree costs more than
-        # the write)
-        self._restore = [(self._pm.get_node(name).set_double_value, val)
-                         for name, val in self._as_loaded.items()]
+        # what a flight or a Monte Carlo sample may change, as loaded (reset() restores it),
+        # as (setter, value) with the setters bound once: a name lookup in the property
+        # tree costs more than the write
+        nodes = [self._pm.get_node(name) for name in sorted(self._catalog)
+                 if name.startswith(_RESET_PREFIXES) or name in _RESET_PROPERTIES]
+        self._restore = [(nd.set_double_value, nd.get_double_value()) for nd in nodes]
         self.reset()
 
     def reset(self) -> None:

@@ -346,11 +346,7 @@ class GeneticAlgorithm:
         if self.checkpoint_dir is not None:
             snapshot = self._snapshot(st, fit)          # plain lists: not shared with st
             self._wait_checkpoint()
-            if self._writer is None:
-                write_json(self.checkpoint_path, snapshot)
-            else:
-                self._pending = self._writer.submit(write_json, self.checkpoint_path,
-                                                    snapshot)
+            self._pending = self._writer.submit(write_json, self.checkpoint_path, snapshot)
         if self._stream is not None:
             total = self.config.generations
             done = int(20 * st.generation / total) if total else 20
