@@ -69,6 +69,12 @@ __all__ = [
 
 IndividualCost = Callable[[np.ndarray], float]
 MAX_WORKERS = 1024
+_TASKS_PER_WORKER = 4        # the pools' default tasks per worker per batch
+
+
+def _tasks_of(n: int, chunksize: int | None, workers: int) -> int:
+    """Items per task for `n` items: `chunksize`, else ceil(n / (4 workers))."""
+    return chunksize or max(1, -(-n // (_TASKS_PER_WORKER * workers)))
 
 
 @runtime_checkable
@@ -210,7 +216,7 @@ class ProcessPoolEvaluator(_Backend):
         n = len(pop)
         if n == 0:
             return np.empty(0)
-        cs = self.chunksize or max(1, -(-n // (4 * self.workers)))
+        cs = _tasks_of(n, self.chunksize, self.workers)
         return np.array([float(c) for c in self._pool.map(self.fn, list(pop), chunksize=cs)],
                         dtype=float)
 
@@ -222,7 +228,7 @@ class ProcessPoolEvaluator(_Backend):
         if self._pool is None:
             raise RuntimeError("ProcessPoolEvaluator is closed")
         items = list(items)
-        cs = self.chunksize or max(1, -(-len(items) // (4 * self.workers)))
+        cs = _tasks_of(len(items), self.chunksize, self.workers)
         return list(self._pool.map(self.fn if fn is None else fn, items, chunksize=cs))
 
     def close(self) -> None:
@@ -413,7 +419,7 @@ class DaskEvaluator(_Backend):
         n = len(pop)
         if n == 0:
             return np.empty(0)
-        cs = self.chunksize or max(1, -(-n // (4 * self.workers)))
+        cs = _tasks_of(n, self.chunksize, self.workers)
         chunks = [pop[i:i + cs] for i in range(0, n, cs)]
         futures = self._client.map(self._task, chunks, pure=False)
         return np.array([c for chunk in self._client.gather(futures) for c in chunk],
@@ -429,7 +435,7 @@ class DaskEvaluator(_Backend):
         items = list(items)
         if not items:
             return []
-        cs = self.chunksize or max(1, -(-len(items) // (4 * self.workers)))
+        cs = _tasks_of(len(items), self.chunksize, self.workers)
         chunks = [items[i:i + cs] for i in range(0, len(items), cs)]
         futures = self._client.map(functools.partial(_map_items,
                                                      self.fn if fn is None else fn),
