@@ -379,8 +379,8 @@ def evaluate_controller(axis: Axis | str, spec: ControllerSpec | Loop,
                         | None = None) -> dict[str, Any]:
     """Step and doublet metrics of one controller on one axis (nonlinear JSBSim);
     `traces`, when given, receives the two flights (``"step"``, ``"doublet"``: t,
-    reference, signal arrays, rad) for figures. `run_flights` flies the two
-    :data:`FlightJob` s, results in order (default: :func:`fly_profile` here, one after the
+    reference, signal arrays, rad) for figures. `run_flights` flies the two jobs
+    (:data:`FlightJob`), results in order (default: :func:`fly_profile` here, one after the
     other); ``lambda jobs: ev.map(jobs, fn=fly_profile)`` flies them on an evaluation
     backend's workers (the same numbers: a flight does not depend on the process)."""
     ax = get_axis(axis) if isinstance(axis, str) else axis
